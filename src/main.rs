@@ -1,0 +1,123 @@
+//! The `mpm` command line: a thin layer over the library.
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand};
+use mpm::mesh::{Mesh, gmsh, report::MeshReport};
+use mpm::seed::{self, Placement};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "mpm", version, about = "Material Point Method for large-deformation geotechnics")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Describe a Gmsh mesh and check that it is fit to compute on.
+    Mesh {
+        /// A Gmsh .msh file (4.1 or 2.2, ASCII or binary).
+        file: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write the mesh with its groups to this .vtu file.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// Seed material points in every cell of a mesh.
+    #[command(after_help = format!("Supported particles per cell: {}", seed::SUPPORTED))]
+    Seed {
+        /// A Gmsh .msh file.
+        file: PathBuf,
+        /// Particles per cell.
+        #[arg(long, default_value_t = 4)]
+        ppc: usize,
+        /// Where the particles go in a cell.
+        #[arg(long, value_enum, default_value_t = Placement::Uniform)]
+        placement: Placement,
+        /// Density for the particle masses, kg/m3.
+        #[arg(long, default_value_t = 1800.0)]
+        density: f64,
+        /// Write the particles to this .vtu file.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn read_mesh(file: &Path) -> Result<Mesh> {
+    let (mesh, _) = gmsh::read(file)?;
+    Ok(mesh)
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Mesh { file, json, output } => {
+            let t = Instant::now();
+            let (mesh, format) = gmsh::read(&file)?;
+            let read_s = t.elapsed().as_secs_f64();
+            let report = MeshReport::of(&mesh);
+            if json {
+                let mut v = serde_json::to_value(&report)?;
+                v["file"] = file.display().to_string().into();
+                v["format"] = serde_json::to_value(&format)?;
+                v["read_seconds"] = read_s.into();
+                println!("{}", serde_json::to_string_pretty(&v)?);
+            } else {
+                println!(
+                    "{}: MSH {} {}, read in {:.3} s",
+                    file.display(),
+                    format.version,
+                    if format.binary { "binary" } else { "ASCII" },
+                    read_s
+                );
+                print!("{}", report.text());
+            }
+            if let Some(out) = output {
+                mpm::vtk::write_vtu(&out, &mpm::output::mesh_grid(&mesh))
+                    .with_context(|| format!("{}: cannot write", out.display()))?;
+                if !json {
+                    println!("wrote {}", out.display());
+                }
+            }
+        }
+        Command::Seed { file, ppc, placement, density, output } => {
+            if !(density > 0.0 && density.is_finite()) {
+                bail!("--density {density}: must be a positive number");
+            }
+            let mesh = read_mesh(&file)?;
+            let groups = mesh.cell_group_index();
+            let rho: Vec<f64> = groups.iter().map(|&g| if g >= 0 || mesh.cell_sets.is_empty() { density } else { 0.0 }).collect();
+            let material: Vec<u16> = groups.iter().map(|&g| g.max(0) as u16).collect();
+            let t = Instant::now();
+            let p = seed::seed(&mesh, placement, ppc, &rho, &material).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+            let dt = t.elapsed().as_secs_f64();
+            let vol: f64 = p.volume.iter().sum();
+            let seeded: f64 = (0..mesh.n_cells()).filter(|&c| rho[c] > 0.0).map(|c| mesh.areas[c]).sum();
+            println!(
+                "{} particles in {} cells ({ppc} per cell, {placement:?}) in {dt:.3} s; volume {vol:.6} of seeded area {seeded:.6}",
+                p.len(),
+                mesh.n_cells()
+            );
+            if let Some(out) = output {
+                mpm::vtk::write_vtu(&out, &mpm::output::seeded_grid(&p))
+                    .with_context(|| format!("{}: cannot write", out.display()))?;
+                println!("wrote {}", out.display());
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,154 @@
+//! The built-in generator of the benchmark block: a W x H rectangle of
+//! regular cells carrying the benchmark's physical groups, so that the default
+//! case needs no mesh file.
+
+use super::{CellKind, CellSet, EdgeSet, Mesh, NONE, RawMesh};
+use serde::{Deserialize, Serialize};
+
+/// A rectangle `[0, width] x [0, height]` meshed with cells of size `h`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Block {
+    pub width: f64,
+    pub height: f64,
+    /// Cell size.
+    pub h: f64,
+    pub cells: CellKind,
+    /// Half-width of the footing on the top, from x = 0.
+    pub footing: f64,
+}
+
+impl Default for Block {
+    fn default() -> Self {
+        Block {
+            width: 5.0,
+            height: 5.0,
+            h: 0.5,
+            cells: CellKind::Quad4,
+            footing: 1.0,
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for CellKind {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        match s.as_str() {
+            "quad" | "quad4" => Ok(CellKind::Quad4),
+            "tri" | "tri3" => Ok(CellKind::Tri3),
+            _ => Err(serde::de::Error::custom(format!("unknown cell type {s:?}: use \"quad\" or \"tri\""))),
+        }
+    }
+}
+
+fn divisions(len: f64, h: f64, what: &str) -> Result<usize, String> {
+    let n = (len / h).round();
+    if !(h > 0.0) || !(len > 0.0) || n < 1.0 || ((n * h - len).abs() > 1e-9 * len) {
+        return Err(format!("{what} {len} is not a whole number of cells of size {h}"));
+    }
+    if n > 1e5 {
+        return Err(format!("{what} {len} / cell size {h} gives too many cells"));
+    }
+    Ok(n as usize)
+}
+
+impl Block {
+    /// Groups: `soil` (all cells), `symmetry` (x = 0), `far` (x = W),
+    /// `bottom` (y = 0), `footing` (top, x <= b), `surface` (top, x >= b).
+    pub fn mesh(&self) -> Result<Mesh, String> {
+        let nx = divisions(self.width, self.h, "width")?;
+        let ny = divisions(self.height, self.h, "height")?;
+        let nf = divisions(self.footing, self.h, "footing half-width")?;
+        if nf > nx {
+            return Err(format!("footing half-width {} exceeds the width {}", self.footing, self.width));
+        }
+        let id = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
+        let mut raw = RawMesh::default();
+        for j in 0..=ny {
+            for i in 0..=nx {
+                let x = if i == nx { self.width } else { i as f64 * self.h };
+                let y = if j == ny { self.height } else { j as f64 * self.h };
+                raw.nodes.push([x, y]);
+                raw.node_tags.push(raw.nodes.len() as u64);
+            }
+        }
+        for j in 0..ny {
+            for i in 0..nx {
+                let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+                let tag = raw.cells.len() as u64 + 1;
+                match self.cells {
+                    CellKind::Quad4 => raw.cells.push((CellKind::Quad4, tag, [a, b, c, d])),
+                    CellKind::Tri3 => {
+                        // Alternate the diagonal so the mesh has no preferred direction.
+                        if (i + j) % 2 == 0 {
+                            raw.cells.push((CellKind::Tri3, tag, [a, b, c, NONE]));
+                            raw.cells.push((CellKind::Tri3, tag + 1, [a, c, d, NONE]));
+                        } else {
+                            raw.cells.push((CellKind::Tri3, tag, [a, b, d, NONE]));
+                            raw.cells.push((CellKind::Tri3, tag + 1, [b, c, d, NONE]));
+                        }
+                    }
+                }
+            }
+        }
+        raw.cell_sets.push(CellSet {
+            name: "soil".into(),
+            cells: (0..raw.cells.len() as u32).collect(),
+        });
+        let edges = |name: &str, pts: Vec<u32>| {
+            let edges: Vec<[u32; 2]> = pts.windows(2).map(|w| [w[0], w[1]]).collect();
+            let mut nodes = pts;
+            nodes.sort_unstable();
+            EdgeSet {
+                name: name.into(),
+                edges,
+                nodes,
+            }
+        };
+        raw.edge_sets = vec![
+            edges("symmetry", (0..=ny).map(|j| id(0, j)).collect()),
+            edges("far", (0..=ny).map(|j| id(nx, j)).collect()),
+            edges("bottom", (0..=nx).map(|i| id(i, 0)).collect()),
+            edges("footing", (0..=nf).map(|i| id(i, ny)).collect()),
+            edges("surface", (nf..=nx).map(|i| id(i, ny)).collect()),
+        ];
+        raw.edge_sets.retain(|s| !s.edges.is_empty());
+        Mesh::new(raw)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn benchmark_block_has_the_groups_and_the_area() {
+        for cells in [CellKind::Quad4, CellKind::Tri3] {
+            let m = Block {
+                cells,
+                ..Default::default()
+            }
+            .mesh()
+            .unwrap();
+            let per = if cells == CellKind::Quad4 { 1 } else { 2 };
+            assert_eq!(m.n_cells(), 100 * per);
+            assert_eq!(m.n_nodes(), 121);
+            let area: f64 = m.areas.iter().sum();
+            assert!((area - 25.0).abs() < 1e-12);
+            assert_eq!(m.edge_set("footing").unwrap().nodes.len(), 3);
+            assert_eq!(m.edge_set("surface").unwrap().edges.len(), 8);
+            assert_eq!(m.edge_set("symmetry").unwrap().nodes.len(), 11);
+            assert_eq!(m.cell_set("soil").unwrap().cells.len(), m.n_cells());
+            assert!(m.notes.is_empty(), "{:?}", m.notes);
+        }
+    }
+
+    #[test]
+    fn footing_off_the_grid_is_refused() {
+        let b = Block {
+            footing: 0.75,
+            ..Default::default()
+        };
+        assert!(b.mesh().unwrap_err().contains("footing half-width 0.75"));
+    }
+}

@@ -1,0 +1,340 @@
+//! Gmsh `.msh` import, versions 4.1 (through mshio) and 2.2 (our own reader),
+//! ASCII and binary. Both readers produce [`GmshData`]; [`assemble`] turns it
+//! into a [`RawMesh`] with the checks users need: element types, 2D-ness,
+//! missing nodes, and named physical groups.
+
+use super::{CellKind, CellSet, EdgeSet, Mesh, NONE, NodeSet, RawMesh};
+use crate::error::InputError;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// What both readers produce: Gmsh's view of the file, tags and all.
+#[derive(Default, Debug)]
+pub(super) struct GmshData {
+    pub node_tags: Vec<u64>,
+    pub coords: Vec<[f64; 3]>,
+    /// Gmsh element type code per element.
+    pub etype: Vec<i32>,
+    pub etag: Vec<u64>,
+    /// Node tags of element e are `enodes[estart[e]..estart[e + 1]]`.
+    pub estart: Vec<usize>,
+    pub enodes: Vec<u64>,
+    /// Elements of each physical group, keyed by (dimension, physical tag).
+    pub groups: HashMap<(i32, i32), Vec<u32>>,
+    pub names: HashMap<(i32, i32), String>,
+}
+
+impl GmshData {
+    pub fn push_element(&mut self, etype: i32, tag: u64, nodes: &[u64]) -> u32 {
+        if self.estart.is_empty() {
+            self.estart.push(0);
+        }
+        self.etype.push(etype);
+        self.etag.push(tag);
+        self.enodes.extend_from_slice(nodes);
+        self.estart.push(self.enodes.len());
+        (self.etype.len() - 1) as u32
+    }
+}
+
+/// Which file format a mesh came in, for `mpm mesh`.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Format {
+    pub version: String,
+    pub binary: bool,
+}
+
+/// Read a Gmsh mesh file and check it.
+pub fn read(path: impl AsRef<Path>) -> Result<(Mesh, Format), InputError> {
+    let path = path.as_ref();
+    let bytes = std::fs::read(path).map_err(|e| InputError::new(path, format!("cannot read: {e}")))?;
+    parse(path, &bytes)
+}
+
+/// Parse the bytes of a `.msh` file; `path` is only used in messages.
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Format), InputError> {
+    let fail = |place: &str, what: String| InputError::at(path, place, what);
+    if bytes.iter().all(|b| b.is_ascii_whitespace()) {
+        return Err(InputError::new(path, "empty file"));
+    }
+    let header = section_body(bytes, "MeshFormat")
+        .ok_or_else(|| InputError::new(path, "not a Gmsh mesh: no $MeshFormat section"))?;
+    let line = first_line(header);
+    let mut it = line.split_ascii_whitespace();
+    let version = it.next().unwrap_or("").to_string();
+    let file_type = it.next().unwrap_or("");
+    let binary = match file_type {
+        "0" => false,
+        "1" => true,
+        _ => {
+            return Err(fail("$MeshFormat", format!("bad header line {line:?}: expected 'version file-type data-size'")));
+        }
+    };
+    let data = match version.as_str() {
+        "4.1" => super::msh41::parse(bytes, binary).map_err(|(p, w)| fail(&p, w))?,
+        "2.2" | "2.1" | "2.0" | "2" => super::msh22::parse(bytes, binary).map_err(|(p, w)| fail(&p, w))?,
+        "4" | "4.0" => {
+            return Err(fail("$MeshFormat", "MSH 4.0 is not supported: save as 4.1 or 2.2 (gmsh -format msh41)".into()));
+        }
+        v => return Err(fail("$MeshFormat", format!("unsupported MSH version {v:?}: supported are 4.1 and 2.2"))),
+    };
+    let mut names = data.names.clone();
+    if let Some(body) = section_body(bytes, "PhysicalNames") {
+        names = parse_physical_names(body).map_err(|w| fail("$PhysicalNames", w))?;
+    }
+    let raw = assemble(GmshData { names, ..data }).map_err(|(p, w)| fail(&p, w))?;
+    let mesh = Mesh::new(raw).map_err(|w| InputError::new(path, w))?;
+    Ok((mesh, Format { version, binary }))
+}
+
+/// The bytes between `$Name` and `$EndName`, each at the start of a line.
+pub(super) fn section_body<'a>(bytes: &'a [u8], name: &str) -> Option<&'a [u8]> {
+    let start = find_line(bytes, format!("${name}").as_bytes(), 0)?;
+    let body_start = start + name.len() + 1;
+    let body_start = skip_line_end(bytes, body_start);
+    let end = find_line(bytes, format!("$End{name}").as_bytes(), body_start)?;
+    Some(&bytes[body_start..end])
+}
+
+/// Position of `tag` at the start of a line at or after `from`, followed by
+/// a line end.
+pub(super) fn find_line(bytes: &[u8], tag: &[u8], from: usize) -> Option<usize> {
+    let mut i = from;
+    while i + tag.len() <= bytes.len() {
+        let at_line_start = i == 0 || bytes[i - 1] == b'\n';
+        if at_line_start && &bytes[i..i + tag.len()] == tag {
+            let after = bytes.get(i + tag.len()).copied();
+            if matches!(after, None | Some(b'\n') | Some(b'\r') | Some(b' ')) {
+                return Some(i);
+            }
+        }
+        i += match bytes[i..].iter().position(|&b| b == b'\n') {
+            Some(p) => p + 1,
+            None => return None,
+        };
+    }
+    None
+}
+
+fn skip_line_end(bytes: &[u8], mut i: usize) -> usize {
+    while i < bytes.len() && bytes[i] != b'\n' {
+        i += 1;
+    }
+    (i + 1).min(bytes.len())
+}
+
+fn first_line(b: &[u8]) -> String {
+    let end = b.iter().position(|&c| c == b'\n').unwrap_or(b.len());
+    String::from_utf8_lossy(&b[..end]).trim().to_string()
+}
+
+/// `$PhysicalNames`: a count, then `dim tag "name"` per line (both versions, ASCII).
+fn parse_physical_names(body: &[u8]) -> Result<HashMap<(i32, i32), String>, String> {
+    let text = std::str::from_utf8(body).map_err(|_| "not valid text".to_string())?;
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let count: usize = lines
+        .next()
+        .and_then(|l| l.trim().parse().ok())
+        .ok_or("missing or bad count")?;
+    let mut names = HashMap::new();
+    for i in 0..count {
+        let l = lines
+            .next()
+            .ok_or(format!("header says {count} names, found {i}"))?;
+        let mut it = l.trim().splitn(3, char::is_whitespace);
+        let dim: i32 = it.next().and_then(|s| s.parse().ok()).ok_or(format!("bad line {l:?}"))?;
+        let tag: i32 = it
+            .next()
+            .and_then(|s| s.trim().parse().ok())
+            .ok_or(format!("bad line {l:?}"))?;
+        let name = it.next().unwrap_or("").trim();
+        let name = name
+            .strip_prefix('"')
+            .and_then(|n| n.strip_suffix('"'))
+            .ok_or(format!("bad line {l:?}: the name must be in double quotes"))?;
+        names.insert((dim, tag), name.to_string());
+    }
+    Ok(names)
+}
+
+/// Nodes per element and dimension, for the Gmsh types a user may meet.
+pub(super) fn element_info(t: i32) -> Option<(usize, i32, &'static str)> {
+    Some(match t {
+        15 => (1, 0, "point"),
+        1 => (2, 1, "2-node line"),
+        8 => (3, 1, "3-node line"),
+        26 => (4, 1, "4-node line"),
+        2 => (3, 2, "3-node triangle (tri3)"),
+        3 => (4, 2, "4-node quadrangle (quad4)"),
+        9 => (6, 2, "6-node triangle (tri6)"),
+        10 => (9, 2, "9-node quadrangle (quad9)"),
+        16 => (8, 2, "8-node quadrangle (quad8)"),
+        20 => (9, 2, "9-node triangle (tri9)"),
+        21 => (10, 2, "10-node triangle (tri10)"),
+        4 => (4, 3, "4-node tetrahedron"),
+        5 => (8, 3, "8-node hexahedron"),
+        6 => (6, 3, "6-node prism"),
+        7 => (5, 3, "5-node pyramid"),
+        11 => (10, 3, "10-node tetrahedron"),
+        12 => (27, 3, "27-node hexahedron"),
+        13 => (18, 3, "18-node prism"),
+        14 => (14, 3, "14-node pyramid"),
+        17 => (20, 3, "20-node hexahedron"),
+        18 => (15, 3, "15-node prism"),
+        19 => (13, 3, "13-node pyramid"),
+        _ => return None,
+    })
+}
+
+/// Node tag to index: a dense table when tags are compact, else a hash map.
+enum TagIndex {
+    Dense(Vec<u32>),
+    Sparse(HashMap<u64, u32>),
+}
+
+impl TagIndex {
+    fn new(tags: &[u64]) -> Result<Self, (String, String)> {
+        let max = tags.iter().copied().max().unwrap_or(0);
+        let dup = |t: u64| ("$Nodes".to_string(), format!("node tag {t} appears twice"));
+        if max as usize <= 4 * tags.len() + 1024 {
+            let mut v = vec![NONE; max as usize + 1];
+            for (i, &t) in tags.iter().enumerate() {
+                if v[t as usize] != NONE {
+                    return Err(dup(t));
+                }
+                v[t as usize] = i as u32;
+            }
+            Ok(TagIndex::Dense(v))
+        } else {
+            let mut m = HashMap::with_capacity(tags.len());
+            for (i, &t) in tags.iter().enumerate() {
+                if m.insert(t, i as u32).is_some() {
+                    return Err(dup(t));
+                }
+            }
+            Ok(TagIndex::Sparse(m))
+        }
+    }
+    fn get(&self, t: u64) -> Option<u32> {
+        match self {
+            TagIndex::Dense(v) => v.get(t as usize).copied().filter(|&i| i != NONE),
+            TagIndex::Sparse(m) => m.get(&t).copied(),
+        }
+    }
+}
+
+/// Turn Gmsh's elements and groups into cells, edge sets and node sets.
+fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
+    let elements = |w: String| ("$Elements".to_string(), w);
+    let index = TagIndex::new(&d.node_tags)?;
+    let n_el = d.etype.len();
+    let mut cell_of = vec![NONE; n_el];
+    let mut cells = Vec::new();
+    let mut used = vec![false; d.node_tags.len()];
+    for e in 0..n_el {
+        let t = d.etype[e];
+        let tag = d.etag[e];
+        let (_, dim, name) = element_info(t)
+            .ok_or_else(|| elements(format!("element {tag}: unknown Gmsh element type {t}")))?;
+        let tags = &d.enodes[d.estart[e]..d.estart[e + 1]];
+        let mut conn = [NONE; 4];
+        for (k, &nt) in tags.iter().enumerate() {
+            let i = index
+                .get(nt)
+                .ok_or_else(|| elements(format!("element {tag} references node {nt}, which is not in $Nodes")))?;
+            used[i as usize] = true;
+            if k < 4 {
+                conn[k] = i;
+            }
+        }
+        match (dim, t) {
+            (3, _) => {
+                return Err(elements(format!(
+                    "element {tag} is a {name}: this is a 3D mesh, and mpm is 2D (plane strain); mesh a surface in the xy plane"
+                )));
+            }
+            (2, 2) | (2, 3) => {
+                cell_of[e] = cells.len() as u32;
+                let kind = if t == 2 { CellKind::Tri3 } else { CellKind::Quad4 };
+                cells.push((kind, tag, conn));
+            }
+            (2, _) => {
+                return Err(elements(format!(
+                    "element {tag} is a {name}: supported 2D cells are 3-node triangles and 4-node quads (in Gmsh: Mesh.ElementOrder = 1; no Mesh.SecondOrderIncomplete)"
+                )));
+            }
+            (1, 1) | (0, _) => {}
+            (1, _) => {
+                return Err(elements(format!(
+                    "element {tag} is a {name}: boundary lines must be 2-node lines (first-order mesh)"
+                )));
+            }
+            _ => unreachable!("element_info gives dimensions 0 to 3"),
+        }
+    }
+    // A 2D mesh has one z.
+    let (mut zmin, mut zmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut extent = 0.0f64;
+    for (i, c) in d.coords.iter().enumerate() {
+        if used[i] {
+            zmin = zmin.min(c[2]);
+            zmax = zmax.max(c[2]);
+            extent = extent.max(c[0].abs()).max(c[1].abs());
+        }
+    }
+    if zmax - zmin > 1e-9 * extent.max(1.0) {
+        return Err((
+            "$Nodes".into(),
+            format!("z is not constant (from {zmin} to {zmax}): mpm needs a flat 2D mesh in the xy plane"),
+        ));
+    }
+    let mut keys: Vec<&(i32, i32)> = d.groups.keys().collect();
+    keys.sort();
+    let name_of = |k: &(i32, i32)| d.names.get(k).cloned().unwrap_or_else(|| k.1.to_string());
+    let mut raw = RawMesh {
+        nodes: d.coords.iter().map(|c| [c[0], c[1]]).collect(),
+        node_tags: d.node_tags.clone(),
+        cells,
+        ..Default::default()
+    };
+    for k in keys {
+        let members = &d.groups[k];
+        let name = name_of(k);
+        match k.0 {
+            2 => {
+                let mut cells: Vec<u32> = members.iter().map(|&e| cell_of[e as usize]).filter(|&c| c != NONE).collect();
+                cells.sort_unstable();
+                cells.dedup();
+                raw.cell_sets.push(CellSet { name, cells });
+            }
+            1 => {
+                let mut edges = Vec::new();
+                let mut nodes = Vec::new();
+                for &e in members {
+                    let e = e as usize;
+                    let tags = &d.enodes[d.estart[e]..d.estart[e + 1]];
+                    if d.etype[e] == 1 {
+                        let a = index.get(tags[0]).expect("checked above");
+                        let b = index.get(tags[1]).expect("checked above");
+                        edges.push([a, b]);
+                        nodes.extend([a, b]);
+                    }
+                }
+                nodes.sort_unstable();
+                nodes.dedup();
+                raw.edge_sets.push(EdgeSet { name, edges, nodes });
+            }
+            0 => {
+                let mut nodes: Vec<u32> = members
+                    .iter()
+                    .map(|&e| index.get(d.enodes[d.estart[e as usize]]).expect("checked above"))
+                    .collect();
+                nodes.sort_unstable();
+                nodes.dedup();
+                raw.node_sets.push(NodeSet { name, nodes });
+            }
+            _ => {}
+        }
+    }
+    Ok(raw)
+}

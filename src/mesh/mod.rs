@@ -1,0 +1,424 @@
+//! The background mesh: nodes, tri3/quad4 cells, named groups and the
+//! adjacency the solver walks when particles move.
+
+pub mod block;
+pub mod report;
+pub mod gmsh;
+mod msh22;
+mod msh41;
+
+use crate::shape::{Corners, signed_area};
+use serde::Serialize;
+use std::collections::HashMap;
+
+/// Marks a missing neighbour (a boundary edge) or an unused fourth node.
+pub const NONE: u32 = u32::MAX;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub enum CellKind {
+    Tri3,
+    Quad4,
+}
+
+impl CellKind {
+    pub fn nodes(self) -> usize {
+        match self {
+            CellKind::Tri3 => 3,
+            CellKind::Quad4 => 4,
+        }
+    }
+    /// The VTK cell type code.
+    pub fn vtk_type(self) -> u8 {
+        match self {
+            CellKind::Tri3 => 5,
+            CellKind::Quad4 => 9,
+        }
+    }
+}
+
+/// A 2D physical group: a set of cells, usually one material.
+#[derive(Clone, Debug, Default)]
+pub struct CellSet {
+    pub name: String,
+    pub cells: Vec<u32>,
+}
+
+/// A 1D physical group: boundary or loaded edges, and the nodes on them.
+#[derive(Clone, Debug, Default)]
+pub struct EdgeSet {
+    pub name: String,
+    pub edges: Vec<[u32; 2]>,
+    pub nodes: Vec<u32>,
+}
+
+/// A 0D physical group.
+#[derive(Clone, Debug, Default)]
+pub struct NodeSet {
+    pub name: String,
+    pub nodes: Vec<u32>,
+}
+
+/// A mesh as read from a file, before checks and adjacency.
+#[derive(Clone, Debug, Default)]
+pub struct RawMesh {
+    pub nodes: Vec<[f64; 2]>,
+    pub node_tags: Vec<u64>,
+    pub cells: Vec<(CellKind, u64, [u32; 4])>,
+    pub cell_sets: Vec<CellSet>,
+    pub edge_sets: Vec<EdgeSet>,
+    pub node_sets: Vec<NodeSet>,
+}
+
+/// Compressed rows: the items of row `r` are `items[offsets[r]..offsets[r + 1]]`.
+#[derive(Clone, Debug, Default)]
+pub struct Csr {
+    pub offsets: Vec<u32>,
+    pub items: Vec<u32>,
+}
+
+impl Csr {
+    pub fn row(&self, r: usize) -> &[u32] {
+        &self.items[self.offsets[r] as usize..self.offsets[r + 1] as usize]
+    }
+}
+
+/// A checked 2D mesh, every cell counter-clockwise with positive area.
+#[derive(Clone, Debug)]
+pub struct Mesh {
+    pub nodes: Vec<[f64; 2]>,
+    /// Gmsh node tags, for messages and output.
+    pub node_tags: Vec<u64>,
+    /// Node indices per cell; a triangle's fourth is [`NONE`].
+    pub cells: Vec<[u32; 4]>,
+    pub kinds: Vec<CellKind>,
+    /// Gmsh element tags.
+    pub cell_tags: Vec<u64>,
+    pub areas: Vec<f64>,
+    /// Per cell, its height for the time step: 2A / longest edge for a
+    /// triangle (its smallest altitude), A / longest edge for a quad.
+    pub heights: Vec<f64>,
+    pub cell_sets: Vec<CellSet>,
+    pub edge_sets: Vec<EdgeSet>,
+    pub node_sets: Vec<NodeSet>,
+    /// Cells around each node.
+    pub node_cells: Csr,
+    /// Per cell and edge (edge k joins local nodes k and k+1), the cell across it.
+    pub neighbours: Vec<[u32; 4]>,
+    /// Things worth telling the user that are not errors.
+    pub notes: Vec<String>,
+}
+
+impl Mesh {
+    /// Check a raw mesh and build its adjacency. Clockwise cells are
+    /// reoriented (with a note); a degenerate or inverted cell is an error
+    /// naming its tag.
+    pub fn new(raw: RawMesh) -> Result<Mesh, String> {
+        let RawMesh {
+            nodes,
+            node_tags,
+            cells: raw_cells,
+            cell_sets,
+            edge_sets,
+            node_sets,
+        } = raw;
+        if raw_cells.is_empty() {
+            return Err("no 2D cells (3-node triangles or 4-node quads) in the mesh".into());
+        }
+        let mut cells = Vec::with_capacity(raw_cells.len());
+        let mut kinds = Vec::with_capacity(raw_cells.len());
+        let mut cell_tags = Vec::with_capacity(raw_cells.len());
+        let mut areas = Vec::with_capacity(raw_cells.len());
+        let mut heights = Vec::with_capacity(raw_cells.len());
+        let mut reoriented = 0usize;
+        let mut first_reoriented = 0;
+        let mut max_size = 0.0f64;
+        for n in &nodes {
+            max_size = max_size.max(n[0].abs()).max(n[1].abs());
+        }
+        for (kind, tag, mut conn) in raw_cells {
+            let k = kind.nodes();
+            let mut pts: Vec<[f64; 2]> = conn[..k].iter().map(|&i| nodes[i as usize]).collect();
+            let mut area = signed_area(&pts);
+            if area < 0.0 {
+                conn[..k].reverse();
+                pts.reverse();
+                area = -area;
+                if reoriented == 0 {
+                    first_reoriented = tag;
+                }
+                reoriented += 1;
+            }
+            let longest = (0..k)
+                .map(|a| {
+                    let b = (a + 1) % k;
+                    (pts[b][0] - pts[a][0]).hypot(pts[b][1] - pts[a][1])
+                })
+                .fold(0.0, f64::max);
+            if area <= 1e-12 * longest * longest || !area.is_finite() {
+                return Err(format!("element {tag}: zero area ({area:e})"));
+            }
+            if kind == CellKind::Quad4 {
+                // Every corner must turn left, or the bilinear map folds over.
+                for a in 0..4 {
+                    let p = pts[(a + 3) % 4];
+                    let q = pts[a];
+                    let r = pts[(a + 1) % 4];
+                    let cross = (q[0] - p[0]) * (r[1] - q[1]) - (q[1] - p[1]) * (r[0] - q[0]);
+                    if cross <= 1e-12 * longest * longest {
+                        return Err(format!(
+                            "element {tag}: inverted or non-convex quadrilateral (corner {} at node {})",
+                            a + 1,
+                            node_tags[conn[a] as usize]
+                        ));
+                    }
+                }
+            }
+            let height = match kind {
+                CellKind::Tri3 => 2.0 * area / longest,
+                CellKind::Quad4 => area / longest,
+            };
+            cells.push(conn);
+            kinds.push(kind);
+            cell_tags.push(tag);
+            areas.push(area);
+            heights.push(height);
+        }
+        let mut notes = Vec::new();
+        if reoriented > 0 {
+            notes.push(format!(
+                "{reoriented} clockwise cells reoriented to counter-clockwise (first: element {first_reoriented})"
+            ));
+        }
+        let node_cells = build_node_cells(nodes.len(), &cells, &kinds);
+        let neighbours = build_neighbours(&cells, &kinds);
+        let mut used = vec![false; nodes.len()];
+        for (c, k) in cells.iter().zip(&kinds) {
+            for &n in &c[..k.nodes()] {
+                used[n as usize] = true;
+            }
+        }
+        let unused = used.iter().filter(|u| !**u).count();
+        if unused > 0 {
+            notes.push(format!("{unused} nodes belong to no cell"));
+        }
+        let in_set = {
+            let mut m = vec![false; cells.len()];
+            for s in &cell_sets {
+                for &c in &s.cells {
+                    m[c as usize] = true;
+                }
+            }
+            m.iter().filter(|x| !**x).count()
+        };
+        if !cell_sets.is_empty() && in_set > 0 {
+            notes.push(format!("{in_set} cells belong to no 2D physical group"));
+        }
+        Ok(Mesh {
+            nodes,
+            node_tags,
+            cells,
+            kinds,
+            cell_tags,
+            areas,
+            heights,
+            cell_sets,
+            edge_sets,
+            node_sets,
+            node_cells,
+            neighbours,
+            notes,
+        })
+    }
+
+    pub fn n_cells(&self) -> usize {
+        self.cells.len()
+    }
+
+    pub fn n_nodes(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// The corner coordinates of cell `c`.
+    #[inline]
+    pub fn corners(&self, c: usize) -> Corners {
+        let conn = &self.cells[c];
+        let mut out = [[0.0; 2]; 4];
+        for a in 0..self.kinds[c].nodes() {
+            out[a] = self.nodes[conn[a] as usize];
+        }
+        out
+    }
+
+    /// The smallest cell height, for the critical time step (Eq. 13).
+    pub fn min_height(&self) -> f64 {
+        self.heights.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    /// The single cell kind of the mesh, or `None` when it mixes kinds.
+    pub fn uniform_kind(&self) -> Option<CellKind> {
+        let k = self.kinds[0];
+        self.kinds.iter().all(|&x| x == k).then_some(k)
+    }
+
+    pub fn count(&self, kind: CellKind) -> usize {
+        self.kinds.iter().filter(|&&k| k == kind).count()
+    }
+
+    pub fn cell_set(&self, name: &str) -> Option<&CellSet> {
+        self.cell_sets.iter().find(|s| s.name == name)
+    }
+
+    pub fn edge_set(&self, name: &str) -> Option<&EdgeSet> {
+        self.edge_sets.iter().find(|s| s.name == name)
+    }
+
+    pub fn node_set(&self, name: &str) -> Option<&NodeSet> {
+        self.node_sets.iter().find(|s| s.name == name)
+    }
+
+    /// The nodes of any group by name: an edge set's or a node set's nodes, or
+    /// the nodes of a cell set's cells.
+    pub fn group_nodes(&self, name: &str) -> Option<Vec<u32>> {
+        if let Some(s) = self.edge_set(name) {
+            return Some(s.nodes.clone());
+        }
+        if let Some(s) = self.node_set(name) {
+            return Some(s.nodes.clone());
+        }
+        self.cell_set(name).map(|s| {
+            let mut v: Vec<u32> = s
+                .cells
+                .iter()
+                .flat_map(|&c| self.cells[c as usize][..self.kinds[c as usize].nodes()].to_vec())
+                .collect();
+            v.sort_unstable();
+            v.dedup();
+            v
+        })
+    }
+
+    /// All group names, with their dimension.
+    pub fn group_names(&self) -> Vec<(usize, &str)> {
+        let mut v: Vec<(usize, &str)> = Vec::new();
+        v.extend(self.cell_sets.iter().map(|s| (2, s.name.as_str())));
+        v.extend(self.edge_sets.iter().map(|s| (1, s.name.as_str())));
+        v.extend(self.node_sets.iter().map(|s| (0, s.name.as_str())));
+        v
+    }
+
+    /// Bounding box `[xmin, ymin, xmax, ymax]` of the nodes used by cells.
+    pub fn bounding_box(&self) -> [f64; 4] {
+        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        for (c, k) in self.cells.iter().zip(&self.kinds) {
+            for &n in &c[..k.nodes()] {
+                let p = self.nodes[n as usize];
+                b[0] = b[0].min(p[0]);
+                b[1] = b[1].min(p[1]);
+                b[2] = b[2].max(p[0]);
+                b[3] = b[3].max(p[1]);
+            }
+        }
+        b
+    }
+
+    /// Index of the first cell set holding each cell, or -1.
+    pub fn cell_group_index(&self) -> Vec<i32> {
+        let mut g = vec![-1; self.n_cells()];
+        for (i, s) in self.cell_sets.iter().enumerate().rev() {
+            for &c in &s.cells {
+                g[c as usize] = i as i32;
+            }
+        }
+        g
+    }
+}
+
+fn build_node_cells(n_nodes: usize, cells: &[[u32; 4]], kinds: &[CellKind]) -> Csr {
+    let mut counts = vec![0u32; n_nodes + 1];
+    for (c, k) in cells.iter().zip(kinds) {
+        for &n in &c[..k.nodes()] {
+            counts[n as usize + 1] += 1;
+        }
+    }
+    for i in 0..n_nodes {
+        counts[i + 1] += counts[i];
+    }
+    let mut fill = counts.clone();
+    let mut items = vec![0u32; counts[n_nodes] as usize];
+    for (ci, (c, k)) in cells.iter().zip(kinds).enumerate() {
+        for &n in &c[..k.nodes()] {
+            items[fill[n as usize] as usize] = ci as u32;
+            fill[n as usize] += 1;
+        }
+    }
+    Csr {
+        offsets: counts,
+        items,
+    }
+}
+
+fn build_neighbours(cells: &[[u32; 4]], kinds: &[CellKind]) -> Vec<[u32; 4]> {
+    let mut by_edge: HashMap<(u32, u32), (u32, u8)> = HashMap::with_capacity(cells.len() * 2);
+    let mut nb = vec![[NONE; 4]; cells.len()];
+    for (ci, (c, k)) in cells.iter().zip(kinds).enumerate() {
+        let k = k.nodes();
+        for e in 0..k {
+            let (a, b) = (c[e], c[(e + 1) % k]);
+            let key = (a.min(b), a.max(b));
+            if let Some((other, oe)) = by_edge.remove(&key) {
+                nb[ci][e] = other;
+                nb[other as usize][oe as usize] = ci as u32;
+            } else {
+                by_edge.insert(key, (ci as u32, e as u8));
+            }
+        }
+    }
+    nb
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn two_cells() -> RawMesh {
+        // a quad (clockwise on purpose) and a triangle sharing edge 2-3
+        RawMesh {
+            nodes: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [2.0, 0.5]],
+            node_tags: vec![1, 2, 3, 4, 5],
+            cells: vec![
+                (CellKind::Quad4, 10, [0, 3, 2, 1]),
+                (CellKind::Tri3, 11, [1, 4, 2, NONE]),
+            ],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn reorients_clockwise_cells_and_builds_adjacency() {
+        let m = Mesh::new(two_cells()).unwrap();
+        assert_eq!(m.cells[0], [1, 2, 3, 0]);
+        assert!(m.notes[0].contains("1 clockwise cells reoriented"));
+        assert_eq!(m.areas, vec![1.0, 0.5]);
+        // the quad's edge 0 (nodes 1-2) borders the triangle
+        assert_eq!(m.neighbours[0][0], 1);
+        assert_eq!(m.neighbours[1][2], 0);
+        assert_eq!(m.neighbours[0][1], NONE);
+        assert_eq!(m.node_cells.row(2), &[0, 1]);
+        assert_eq!(m.node_cells.row(4), &[1]);
+        // triangle: 2A / longest edge = 1 / sqrt(1.25)
+        assert!((m.heights[1] - 1.0 / 1.25f64.sqrt()).abs() < 1e-14);
+        assert_eq!(m.heights[0], 1.0);
+    }
+
+    #[test]
+    fn zero_area_and_inverted_cells_are_errors_naming_the_tag() {
+        let mut r = two_cells();
+        r.nodes[4] = [1.0, 0.5]; // triangle collapses onto the shared edge
+        let e = Mesh::new(r).unwrap_err();
+        assert!(e.contains("element 11") && e.contains("zero area"), "{e}");
+        let mut r = two_cells();
+        r.nodes[2] = [0.2, 0.2]; // quad corner pushed inside: non-convex
+        let e = Mesh::new(r).unwrap_err();
+        assert!(e.contains("element 10") && e.contains("non-convex"), "{e}");
+    }
+}

@@ -1,0 +1,73 @@
+//! Material points, stored as a structure of arrays for the solver's hot loops.
+
+/// Stress components per particle: xx, yy, xy, zz (plane strain keeps zz).
+pub const STRESS: usize = 4;
+
+#[derive(Clone, Debug, Default)]
+pub struct Particles {
+    /// Current position.
+    pub x: Vec<[f64; 2]>,
+    /// Position when seeded, for the total displacement.
+    pub x0: Vec<[f64; 2]>,
+    pub volume: Vec<f64>,
+    pub mass: Vec<f64>,
+    /// Background cell holding the particle.
+    pub cell: Vec<u32>,
+    /// Natural coordinates within that cell.
+    pub xi: Vec<[f64; 2]>,
+    /// Index of the material (the case's material list).
+    pub material: Vec<u16>,
+    pub velocity: Vec<[f64; 2]>,
+    /// Cauchy stress xx, yy, xy, zz (tension positive).
+    pub stress: Vec<[f64; STRESS]>,
+    /// Total strain xx, yy, xy (engineering shear gamma_xy).
+    pub strain: Vec<[f64; 3]>,
+    /// Equivalent plastic strain.
+    pub eps_p: Vec<f64>,
+}
+
+impl Particles {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    pub fn with_capacity(n: usize) -> Self {
+        Particles {
+            x: Vec::with_capacity(n),
+            x0: Vec::with_capacity(n),
+            volume: Vec::with_capacity(n),
+            mass: Vec::with_capacity(n),
+            cell: Vec::with_capacity(n),
+            xi: Vec::with_capacity(n),
+            material: Vec::with_capacity(n),
+            velocity: Vec::with_capacity(n),
+            stress: Vec::with_capacity(n),
+            strain: Vec::with_capacity(n),
+            eps_p: Vec::with_capacity(n),
+        }
+    }
+
+    /// Add a particle at rest, unstressed.
+    pub fn push(&mut self, x: [f64; 2], volume: f64, mass: f64, cell: u32, xi: [f64; 2], material: u16) {
+        self.x.push(x);
+        self.x0.push(x);
+        self.volume.push(volume);
+        self.mass.push(mass);
+        self.cell.push(cell);
+        self.xi.push(xi);
+        self.material.push(material);
+        self.velocity.push([0.0; 2]);
+        self.stress.push([0.0; STRESS]);
+        self.strain.push([0.0; 3]);
+        self.eps_p.push(0.0);
+    }
+
+    /// Total displacement of particle `p`.
+    pub fn displacement(&self, p: usize) -> [f64; 2] {
+        [self.x[p][0] - self.x0[p][0], self.x[p][1] - self.x0[p][1]]
+    }
+}
