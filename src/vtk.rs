@@ -338,7 +338,8 @@ mod tests {
         // TimeValue 8+8, volume 8+24, points 8+72, connectivity 8+24, offsets 8+24, types 8+3
         assert!(text.contains("Name=\"volume\" NumberOfComponents=\"1\" format=\"appended\" offset=\"16\""));
         assert!(text.contains("Name=\"types\" NumberOfComponents=\"1\" format=\"appended\" offset=\"192\""));
-        let start = bytes.iter().position(|&b| b == b'_').unwrap() + 1;
+        let marker = b"encoding=\"raw\">\n   _";
+        let start = bytes.windows(marker.len()).position(|w| w == marker).unwrap() + marker.len();
         let vol_at = start + 16;
         assert_eq!(u64::from_le_bytes(bytes[vol_at..vol_at + 8].try_into().unwrap()), 24);
         assert_eq!(f64::from_le_bytes(bytes[vol_at + 16..vol_at + 24].try_into().unwrap()), 0.25);
