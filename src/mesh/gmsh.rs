@@ -231,7 +231,10 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
     let mut cell_of = vec![NONE; n_el];
     let mut cells = Vec::new();
     let mut used = vec![false; d.node_tags.len()];
-    for e in 0..n_el {
+    // Wrong cells first: a second-order mesh is a fault of its cells, not its lines.
+    let mut order: Vec<usize> = (0..n_el).collect();
+    order.sort_by_key(|&e| element_info(d.etype[e]).map_or(0, |i| -i.1));
+    for e in order {
         let t = d.etype[e];
         let tag = d.etag[e];
         let (_, dim, name) = element_info(t)

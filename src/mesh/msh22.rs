@@ -1,7 +1,8 @@
 //! Our own MSH 2.2 reader, ASCII and binary (mshio reads only 4.1).
 //!
 //! In 2.2 an element in several physical groups is written once per group,
-//! under the same tag; such copies are merged into one element.
+//! under a new tag each time; copies (same type, same nodes) are merged into
+//! one element, which keeps the first tag.
 
 use super::gmsh::{GmshData, element_info, find_line};
 use std::collections::HashMap;
@@ -121,7 +122,7 @@ pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
     let mut c = section(bytes, "Elements", c.pos)?;
     c.section = "$Elements";
     let n: usize = c.parse("the number of elements")?;
-    let mut seen: HashMap<u64, u32> = HashMap::with_capacity(n.min(bytes.len()));
+    let mut seen: HashMap<(i32, [u64; 4]), u32> = HashMap::with_capacity(n.min(bytes.len()));
     let mut nodes = Vec::with_capacity(32);
     let mut tags = Vec::with_capacity(8);
     let mut add = |d: &mut GmshData, c: &Cursor, etype: i32, tag: i64, tags: &[i64], nodes: &[u64]| -> Result<(), Fault> {
@@ -134,13 +135,12 @@ pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
             )));
         }
         let (_, dim, _) = element_info(etype).ok_or_else(|| c.fault(format!("element {tag}: unknown Gmsh element type {etype}")))?;
-        let e = match seen.get(&(tag as u64)) {
-            Some(&e) => e,
-            None => {
-                let e = d.push_element(etype, tag as u64, nodes);
-                seen.insert(tag as u64, e);
-                e
-            }
+        let e = if nodes.len() <= 4 {
+            let mut key = [0u64; 4];
+            key[..nodes.len()].copy_from_slice(nodes);
+            *seen.entry((etype, key)).or_insert_with(|| d.push_element(etype, tag as u64, nodes))
+        } else {
+            d.push_element(etype, tag as u64, nodes)
         };
         if let Some(&phys) = tags.first() {
             if phys != 0 {

@@ -1,0 +1,56 @@
+#!/usr/bin/env python3
+"""Regenerate the benchmark meshes in meshes/ with Gmsh (pip install gmsh).
+
+    python3 scripts/make_meshes.py                       # the committed set
+    python3 scripts/make_meshes.py --quad 0.25 --tri 0.25 0.2
+    python3 scripts/make_meshes.py --quad 0.1 --format 2.2 --binary --out /tmp
+
+Each mesh is meshes/footing-<quad|tri>.geo at cell size h, written as
+<out>/footing-<kind>-<h>.msh.
+"""
+import argparse
+import os
+import sys
+
+import gmsh
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+MESHES = os.path.join(HERE, "..", "meshes")
+
+
+def make(kind, h, out, version="4.1", binary=False):
+    """Mesh footing-<kind>.geo at cell size h and write it; returns the path."""
+    gmsh.initialize(["gmsh", "-setnumber", "h", repr(float(h))], readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(os.path.join(MESHES, f"footing-{kind}.geo"))
+        gmsh.model.mesh.generate(2)
+        gmsh.option.setNumber("Mesh.MshFileVersion", float(version))
+        gmsh.option.setNumber("Mesh.Binary", 1 if binary else 0)
+        path = os.path.join(out, f"footing-{kind}-{h:g}.msh")
+        if "." not in f"{h:g}":
+            path = os.path.join(out, f"footing-{kind}-{h:.1f}.msh")
+        gmsh.write(path)
+        return path
+    finally:
+        gmsh.finalize()
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quad", type=float, nargs="*", default=None, help="cell sizes of regular quad meshes")
+    ap.add_argument("--tri", type=float, nargs="*", default=None, help="cell sizes of unstructured triangle meshes")
+    ap.add_argument("--format", default="4.1", choices=["4.1", "2.2"])
+    ap.add_argument("--binary", action="store_true")
+    ap.add_argument("--out", default=MESHES)
+    a = ap.parse_args()
+    if a.quad is None and a.tri is None:
+        a.quad, a.tri = [1.0, 0.5, 0.2], [0.5]
+    os.makedirs(a.out, exist_ok=True)
+    for kind, sizes in (("quad", a.quad or []), ("tri", a.tri or [])):
+        for h in sizes:
+            print(make(kind, h, a.out, a.format, a.binary), file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
