@@ -3,6 +3,9 @@
 //! The pipeline, one module each: [`mesh`] (Gmsh import, the built-in block)
 //! → [`seed`] (material points per cell, into [`particles`]) → [`vtk`] output.
 
+// Index loops read like the equations; `!(x > 0.0)` deliberately catches NaN.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod error;
 pub mod mesh;
 pub mod output;

@@ -9,7 +9,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 #[derive(Parser)]
-#[command(name = "mpm", version, about = "Material Point Method for large-deformation geotechnics")]
+#[command(
+    name = "mpm",
+    version,
+    about = "Material Point Method for large-deformation geotechnics"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -87,35 +91,66 @@ fn run(cli: Cli) -> Result<()> {
                 print!("{}", report.text());
             }
             if let Some(out) = output {
+                let t = Instant::now();
                 mpm::vtk::write_vtu(&out, &mpm::output::mesh_grid(&mesh))
                     .with_context(|| format!("{}: cannot write", out.display()))?;
                 if !json {
-                    println!("wrote {}", out.display());
+                    println!(
+                        "wrote {} in {:.3} s",
+                        out.display(),
+                        t.elapsed().as_secs_f64()
+                    );
                 }
             }
         }
-        Command::Seed { file, ppc, placement, density, output } => {
+        Command::Seed {
+            file,
+            ppc,
+            placement,
+            density,
+            output,
+        } => {
             if !(density > 0.0 && density.is_finite()) {
                 bail!("--density {density}: must be a positive number");
             }
             let mesh = read_mesh(&file)?;
             let groups = mesh.cell_group_index();
-            let rho: Vec<f64> = groups.iter().map(|&g| if g >= 0 || mesh.cell_sets.is_empty() { density } else { 0.0 }).collect();
+            let rho: Vec<f64> = groups
+                .iter()
+                .map(|&g| {
+                    if g >= 0 || mesh.cell_sets.is_empty() {
+                        density
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
             let material: Vec<u16> = groups.iter().map(|&g| g.max(0) as u16).collect();
             let t = Instant::now();
-            let p = seed::seed(&mesh, placement, ppc, &rho, &material).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+            let p = seed::seed(&mesh, placement, ppc, &rho, &material)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
             let dt = t.elapsed().as_secs_f64();
             let vol: f64 = p.volume.iter().sum();
-            let seeded: f64 = (0..mesh.n_cells()).filter(|&c| rho[c] > 0.0).map(|c| mesh.areas[c]).sum();
+            let seeded: f64 = (0..mesh.n_cells())
+                .filter(|&c| rho[c] > 0.0)
+                .map(|c| mesh.areas[c])
+                .sum();
             println!(
                 "{} particles in {} cells ({ppc} per cell, {placement:?}) in {dt:.3} s; volume {vol:.6} of seeded area {seeded:.6}",
                 p.len(),
                 mesh.n_cells()
             );
             if let Some(out) = output {
+                let t = Instant::now();
                 mpm::vtk::write_vtu(&out, &mpm::output::seeded_grid(&p))
                     .with_context(|| format!("{}: cannot write", out.display()))?;
-                println!("wrote {}", out.display());
+                let s = t.elapsed().as_secs_f64();
+                let mb = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0) as f64 / 1e6;
+                println!(
+                    "wrote {} ({mb:.1} MB) in {s:.3} s, {:.0} MB/s",
+                    out.display(),
+                    mb / s
+                );
             }
         }
     }

@@ -52,7 +52,15 @@ impl Particles {
     }
 
     /// Add a particle at rest, unstressed.
-    pub fn push(&mut self, x: [f64; 2], volume: f64, mass: f64, cell: u32, xi: [f64; 2], material: u16) {
+    pub fn push(
+        &mut self,
+        x: [f64; 2],
+        volume: f64,
+        mass: f64,
+        cell: u32,
+        xi: [f64; 2],
+        material: u16,
+    ) {
         self.x.push(x);
         self.x0.push(x);
         self.volume.push(volume);

@@ -81,7 +81,13 @@ fn tri_uniform(n: usize) -> Option<Rule> {
             (0..3)
                 .map(|a| {
                     let b = (a + 1) % 3;
-                    ([(g[0] + v[a][0] + v[b][0]) / 3.0, (g[1] + v[a][1] + v[b][1]) / 3.0], 1.0 / 3.0)
+                    (
+                        [
+                            (g[0] + v[a][0] + v[b][0]) / 3.0,
+                            (g[1] + v[a][1] + v[b][1]) / 3.0,
+                        ],
+                        1.0 / 3.0,
+                    )
                 })
                 .collect(),
         );
@@ -90,7 +96,11 @@ fn tri_uniform(n: usize) -> Option<Rule> {
         // Bands around vertex 0 of area 1, 3 and 6 tenths, each cut by a fan
         // from that vertex into equal pieces.
         let mut r = Vec::with_capacity(10);
-        let bands = [(0.0, 0.1f64.sqrt(), 1), (0.1f64.sqrt(), 0.4f64.sqrt(), 3), (0.4f64.sqrt(), 1.0, 6)];
+        let bands = [
+            (0.0, 0.1f64.sqrt(), 1),
+            (0.1f64.sqrt(), 0.4f64.sqrt(), 3),
+            (0.4f64.sqrt(), 1.0, 6),
+        ];
         for (t1, t2, k) in bands {
             // radial centroid of the band: int t^2 dt / int t dt
             let tc = (2.0 / 3.0) * (t2 * t2 * t2 - t1 * t1 * t1) / (t2 * t2 - t1 * t1);
@@ -198,13 +208,18 @@ pub fn seed(
         }
         let kind = mesh.kinds[c];
         let corners = mesh.corners(c);
-        let rule = rules[kind as usize].as_ref().expect("rule made for every kind present");
+        let rule = rules[kind as usize]
+            .as_ref()
+            .expect("rule made for every kind present");
         // Weights are fractions of the natural cell; scale by its natural area.
         for &(xi, w) in rule {
             let (x, vol) = match kind {
                 CellKind::Quad4 => {
                     let j = Quad4::jacobian(&corners, xi);
-                    (Quad4::point(&corners, xi), 4.0 * w * (j[0][0] * j[1][1] - j[0][1] * j[1][0]))
+                    (
+                        Quad4::point(&corners, xi),
+                        4.0 * w * (j[0][0] * j[1][1] - j[0][1] * j[1][0]),
+                    )
                 }
                 CellKind::Tri3 => (Tri3::point(&corners, xi), w * mesh.areas[c]),
             };
@@ -253,7 +268,11 @@ mod tests {
                     let idx: Vec<usize> = (0..p.len()).filter(|&i| p.cell[i] == c as u32).collect();
                     assert_eq!(idx.len(), n, "{placement:?} {n}: count in cell {c}");
                     let v: f64 = idx.iter().map(|&i| p.volume[i]).sum();
-                    assert!((v - mesh.areas[c]).abs() < 1e-13 * mesh.areas[c], "{placement:?} {n}: {v} vs {}", mesh.areas[c]);
+                    assert!(
+                        (v - mesh.areas[c]).abs() < 1e-13 * mesh.areas[c],
+                        "{placement:?} {n}: {v} vs {}",
+                        mesh.areas[c]
+                    );
                     for &i in &idx {
                         assert!(p.volume[i] > 0.0);
                         assert!((p.mass[i] - 1800.0 * p.volume[i]).abs() < 1e-9);
@@ -263,7 +282,10 @@ mod tests {
                             CellKind::Tri3 => Tri3::natural(&corners, p.x[i]),
                         }
                         .expect("particle outside its cell");
-                        assert!((back[0] - p.xi[i][0]).abs() < 1e-10 && (back[1] - p.xi[i][1]).abs() < 1e-10);
+                        assert!(
+                            (back[0] - p.xi[i][0]).abs() < 1e-10
+                                && (back[1] - p.xi[i][1]).abs() < 1e-10
+                        );
                     }
                 }
             }
@@ -297,7 +319,10 @@ mod tests {
     #[test]
     fn unsupported_counts_list_the_supported_ones() {
         let e = rule(CellKind::Quad4, Placement::Uniform, 5).unwrap_err();
-        assert!(e.contains("5 particles per cell") && e.contains(SUPPORTED), "{e}");
+        assert!(
+            e.contains("5 particles per cell") && e.contains(SUPPORTED),
+            "{e}"
+        );
         assert!(rule(CellKind::Quad4, Placement::Gauss, 6).is_err());
         assert!(rule(CellKind::Tri3, Placement::Gauss, 6).is_ok());
     }

@@ -232,7 +232,11 @@ mod tests {
                 let nm = S::n(S::natural(c, xm).expect("interior sample"));
                 for a in 0..S::NODES {
                     let fd = (np[a] - nm[a]) / (2.0 * h);
-                    assert!((fd - g[a][dim]).abs() < 1e-7, "node {a} dim {dim}: {fd} vs {}", g[a][dim]);
+                    assert!(
+                        (fd - g[a][dim]).abs() < 1e-7,
+                        "node {a} dim {dim}: {fd} vs {}",
+                        g[a][dim]
+                    );
                 }
             }
         }
@@ -240,7 +244,10 @@ mod tests {
 
     #[test]
     fn tri3_partition_of_unity_and_gradients() {
-        check_unity_and_gradients::<Tri3>(&tri(), &[[0.2, 0.3], [1.0 / 3.0, 1.0 / 3.0], [0.6, 0.1]]);
+        check_unity_and_gradients::<Tri3>(
+            &tri(),
+            &[[0.2, 0.3], [1.0 / 3.0, 1.0 / 3.0], [0.6, 0.1]],
+        );
     }
 
     #[test]
@@ -267,7 +274,10 @@ mod tests {
                     let xi = [-1.0 + 0.2 * i as f64, -1.0 + 0.2 * j as f64];
                     let p = Quad4::point(c, xi);
                     let back = Quad4::natural(c, p).expect("inside point found outside");
-                    assert!((back[0] - xi[0]).abs() < 1e-10 && (back[1] - xi[1]).abs() < 1e-10, "{xi:?} -> {back:?}");
+                    assert!(
+                        (back[0] - xi[0]).abs() < 1e-10 && (back[1] - xi[1]).abs() < 1e-10,
+                        "{xi:?} -> {back:?}"
+                    );
                 }
             }
         }
@@ -305,7 +315,10 @@ mod tests {
 
     #[test]
     fn signed_area_of_unit_square() {
-        assert_eq!(signed_area(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), 1.0);
+        assert_eq!(
+            signed_area(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
+            1.0
+        );
         assert_eq!(signed_area(&[[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]]), -0.5);
     }
 }

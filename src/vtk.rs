@@ -15,9 +15,16 @@ pub enum Values<'a> {
     U8(Cow<'a, [u8]>),
     I64(Cow<'a, [i64]>),
     /// `start, start + step, ...`, `n` values, as Int64 (connectivity, offsets).
-    I64Seq { n: usize, start: i64, step: i64 },
+    I64Seq {
+        n: usize,
+        start: i64,
+        step: i64,
+    },
     /// `n` copies of one UInt8 (cell types).
-    U8Fill { n: usize, value: u8 },
+    U8Fill {
+        n: usize,
+        value: u8,
+    },
 }
 
 impl Values<'_> {
@@ -73,7 +80,9 @@ impl Values<'_> {
             Values::U32(v) => chunks!(v.iter(), 4),
             Values::U8(v) => w.write_all(v),
             Values::I64(v) => chunks!(v.iter(), 8),
-            Values::I64Seq { n, start, step } => chunks!((0..*n as i64).map(|i| start + i * step), 8),
+            Values::I64Seq { n, start, step } => {
+                chunks!((0..*n as i64).map(|i| start + i * step), 8)
+            }
             Values::U8Fill { n, value } => {
                 let fill = [*value; 4096];
                 let mut left = *n;
@@ -145,8 +154,16 @@ impl<'a> Grid<'a> {
         let n = xy.len();
         Grid {
             points: points_xy(xy),
-            connectivity: Values::I64Seq { n, start: 0, step: 1 },
-            offsets: Values::I64Seq { n, start: 1, step: 1 },
+            connectivity: Values::I64Seq {
+                n,
+                start: 0,
+                step: 1,
+            },
+            offsets: Values::I64Seq {
+                n,
+                start: 1,
+                step: 1,
+            },
             types: Values::U8Fill { n, value: 1 },
             point_data: Vec::new(),
             cell_data: Vec::new(),
@@ -183,7 +200,12 @@ fn header_line(out: &mut String, a: &Array, offset: &mut usize) {
 
 fn xml_escape(s: &str) -> Cow<'_, str> {
     if s.contains(['&', '<', '>', '"']) {
-        Cow::Owned(s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;"))
+        Cow::Owned(
+            s.replace('&', "&amp;")
+                .replace('<', "&lt;")
+                .replace('>', "&gt;")
+                .replace('"', "&quot;"),
+        )
     } else {
         Cow::Borrowed(s)
     }
@@ -195,12 +217,20 @@ pub fn write_vtu(path: &Path, grid: &Grid) -> io::Result<()> {
     let n_cells = grid.types.len();
     for a in &grid.point_data {
         if n_tuples(a) != n_points {
-            return Err(io::Error::other(format!("point array {} has {} tuples for {n_points} points", a.name, n_tuples(a))));
+            return Err(io::Error::other(format!(
+                "point array {} has {} tuples for {n_points} points",
+                a.name,
+                n_tuples(a)
+            )));
         }
     }
     for a in &grid.cell_data {
         if n_tuples(a) != n_cells {
-            return Err(io::Error::other(format!("cell array {} has {} tuples for {n_cells} cells", a.name, n_tuples(a))));
+            return Err(io::Error::other(format!(
+                "cell array {} has {} tuples for {n_cells} cells",
+                a.name,
+                n_tuples(a)
+            )));
         }
     }
     let time = grid.time.map(|t| Array::owned_f64("TimeValue", 1, vec![t]));
@@ -216,11 +246,16 @@ pub fn write_vtu(path: &Path, grid: &Grid) -> io::Result<()> {
     if let Some(t) = &time {
         xml.push_str("    <FieldData>\n");
         header_line(&mut xml, t, &mut offset);
-        xml = xml.replace("NumberOfComponents=\"1\" format", "NumberOfTuples=\"1\" format");
+        xml = xml.replace(
+            "NumberOfComponents=\"1\" format",
+            "NumberOfTuples=\"1\" format",
+        );
         xml.push_str("    </FieldData>\n");
         order.push(t);
     }
-    xml.push_str(&format!("    <Piece NumberOfPoints=\"{n_points}\" NumberOfCells=\"{n_cells}\">\n"));
+    xml.push_str(&format!(
+        "    <Piece NumberOfPoints=\"{n_points}\" NumberOfCells=\"{n_cells}\">\n"
+    ));
     xml.push_str("      <PointData>\n");
     for a in &grid.point_data {
         header_line(&mut xml, a, &mut offset);
@@ -259,20 +294,32 @@ fn clone_ref<'b>(v: &'b Values) -> Values<'b> {
         Values::U32(x) => Values::U32(Cow::Borrowed(x)),
         Values::U8(x) => Values::U8(Cow::Borrowed(x)),
         Values::I64(x) => Values::I64(Cow::Borrowed(x)),
-        Values::I64Seq { n, start, step } => Values::I64Seq { n: *n, start: *start, step: *step },
-        Values::U8Fill { n, value } => Values::U8Fill { n: *n, value: *value },
+        Values::I64Seq { n, start, step } => Values::I64Seq {
+            n: *n,
+            start: *start,
+            step: *step,
+        },
+        Values::U8Fill { n, value } => Values::U8Fill {
+            n: *n,
+            value: *value,
+        },
     }
 }
 
 /// Write a file through a temporary sibling and rename it into place.
-pub fn write_atomic(path: &Path, body: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>) -> io::Result<()> {
+pub fn write_atomic(
+    path: &Path,
+    body: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>,
+) -> io::Result<()> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = PathBuf::from(tmp);
     let result = (|| {
         let mut w = BufWriter::with_capacity(1 << 20, File::create(&tmp)?);
         body(&mut w)?;
-        w.into_inner().map_err(|e| e.into_error())?.sync_data()
+        // No fsync: a killed run must leave whole files, which the rename
+        // gives; surviving a power cut is not worth a frame's write time.
+        w.flush()
     })();
     match result {
         Ok(()) => std::fs::rename(&tmp, path),
@@ -310,7 +357,10 @@ impl Pvd {
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
         );
         for (t, f) in &self.entries {
-            s.push_str(&format!("    <DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{}\"/>\n", xml_escape(f)));
+            s.push_str(&format!(
+                "    <DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{}\"/>\n",
+                xml_escape(f)
+            ));
         }
         s.push_str("  </Collection>\n</VTKFile>\n");
         write_atomic(&self.path, |w| w.write_all(s.as_bytes()))
@@ -336,13 +386,27 @@ mod tests {
         let text = String::from_utf8_lossy(&bytes);
         assert!(text.contains("NumberOfPoints=\"3\" NumberOfCells=\"3\""));
         // TimeValue 8+8, volume 8+24, points 8+72, connectivity 8+24, offsets 8+24, types 8+3
-        assert!(text.contains("Name=\"volume\" NumberOfComponents=\"1\" format=\"appended\" offset=\"16\""));
-        assert!(text.contains("Name=\"types\" NumberOfComponents=\"1\" format=\"appended\" offset=\"192\""));
+        assert!(text.contains(
+            "Name=\"volume\" NumberOfComponents=\"1\" format=\"appended\" offset=\"16\""
+        ));
+        assert!(text.contains(
+            "Name=\"types\" NumberOfComponents=\"1\" format=\"appended\" offset=\"192\""
+        ));
         let marker = b"encoding=\"raw\">\n   _";
-        let start = bytes.windows(marker.len()).position(|w| w == marker).unwrap() + marker.len();
+        let start = bytes
+            .windows(marker.len())
+            .position(|w| w == marker)
+            .unwrap()
+            + marker.len();
         let vol_at = start + 16;
-        assert_eq!(u64::from_le_bytes(bytes[vol_at..vol_at + 8].try_into().unwrap()), 24);
-        assert_eq!(f64::from_le_bytes(bytes[vol_at + 16..vol_at + 24].try_into().unwrap()), 0.25);
+        assert_eq!(
+            u64::from_le_bytes(bytes[vol_at..vol_at + 8].try_into().unwrap()),
+            24
+        );
+        assert_eq!(
+            f64::from_le_bytes(bytes[vol_at + 16..vol_at + 24].try_into().unwrap()),
+            0.25
+        );
         assert!(!dir.join("p.vtu.tmp").exists());
         std::fs::remove_dir_all(&dir).unwrap();
     }

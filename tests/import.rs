@@ -6,11 +6,15 @@ use mpm::mesh::{CellKind, Mesh};
 use std::path::{Path, PathBuf};
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
 }
 
 fn read(name: &str) -> Mesh {
-    gmsh::read(fixture(name)).unwrap_or_else(|e| panic!("{e}")).0
+    gmsh::read(fixture(name))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .0
 }
 
 fn err_of(name: &str, bytes: &[u8]) -> String {
@@ -26,14 +30,19 @@ fn err_of(name: &str, bytes: &[u8]) -> String {
 }
 
 /// A mesh as sets of coordinates, independent of tags and order.
-fn canonical(m: &Mesh) -> (Vec<(CellKind, Vec<[i64; 2]>)>, Vec<(String, Vec<[i64; 2]>)>) {
+type Points = Vec<[i64; 2]>;
+
+fn canonical(m: &Mesh) -> (Vec<(CellKind, Points)>, Vec<(String, Points)>) {
     let key = |n: u32| {
         let p = m.nodes[n as usize];
         [(p[0] * 1e9).round() as i64, (p[1] * 1e9).round() as i64]
     };
     let mut cells: Vec<_> = (0..m.n_cells())
         .map(|c| {
-            let mut v: Vec<[i64; 2]> = m.cells[c][..m.kinds[c].nodes()].iter().map(|&n| key(n)).collect();
+            let mut v: Vec<[i64; 2]> = m.cells[c][..m.kinds[c].nodes()]
+                .iter()
+                .map(|&n| key(n))
+                .collect();
             v.sort();
             (m.kinds[c], v)
         })
@@ -67,7 +76,11 @@ fn every_format_gives_the_same_mesh() {
     assert_eq!(reference.edge_set("top").unwrap().edges.len(), 6);
     assert_eq!(reference.node_set("corner").unwrap().nodes.len(), 1);
     let want = canonical(&reference);
-    for name in ["mixed-41-binary.msh", "mixed-22-ascii.msh", "mixed-22-binary.msh"] {
+    for name in [
+        "mixed-41-binary.msh",
+        "mixed-22-ascii.msh",
+        "mixed-22-binary.msh",
+    ] {
         let m = read(name);
         assert_eq!(canonical(&m), want, "{name}");
         assert_eq!(m.n_nodes(), 32, "{name}");
@@ -83,7 +96,10 @@ fn adjacency_of_an_imported_mesh_is_consistent() {
         for e in 0..k {
             let nb = m.neighbours[c][e];
             if nb == mpm::mesh::NONE {
-                let (a, b) = (m.nodes[m.cells[c][e] as usize], m.nodes[m.cells[c][(e + 1) % k] as usize]);
+                let (a, b) = (
+                    m.nodes[m.cells[c][e] as usize],
+                    m.nodes[m.cells[c][(e + 1) % k] as usize],
+                );
                 boundary += (b[0] - a[0]).hypot(b[1] - a[1]);
                 continue;
             }
@@ -102,7 +118,10 @@ fn adjacency_of_an_imported_mesh_is_consistent() {
 #[test]
 fn unsupported_meshes_are_refused_with_what_is_supported() {
     let cases = [
-        ("tri6-41.msh", "9-node quadrangle (quad9): supported 2D cells are 3-node triangles and 4-node quads"),
+        (
+            "tri6-41.msh",
+            "9-node quadrangle (quad9): supported 2D cells are 3-node triangles and 4-node quads",
+        ),
         ("quad8-22.msh", "6-node triangle (tri6): supported 2D cells"),
         ("tet-41.msh", "this is a 3D mesh"),
         ("tilted-41.msh", "z is not constant"),
@@ -125,7 +144,10 @@ fn empty_and_garbage_files_are_errors() {
     assert!(err_of("e.msh", b"").contains("empty file"));
     assert!(err_of("e.msh", b"\n  \n").contains("empty file"));
     assert!(err_of("g.msh", b"hello world\n").contains("no $MeshFormat"));
-    assert!(err_of("v.msh", b"$MeshFormat\n3.0 0 8\n$EndMeshFormat\n").contains("unsupported MSH version"));
+    assert!(
+        err_of("v.msh", b"$MeshFormat\n3.0 0 8\n$EndMeshFormat\n")
+            .contains("unsupported MSH version")
+    );
     for name in ["mixed-41-ascii.msh", "mixed-22-ascii.msh"] {
         // a garbage token in place of a coordinate
         let t = text(name);
@@ -154,7 +176,11 @@ fn truncated_files_are_errors_at_every_length() {
         for cut in (1..end).step_by(7) {
             let r = gmsh::parse(Path::new(name), &bytes[..cut]);
             if let Ok((m, _)) = r {
-                panic!("{name} cut at {cut}/{}: accepted with {} cells", bytes.len(), m.n_cells());
+                panic!(
+                    "{name} cut at {cut}/{}: accepted with {} cells",
+                    bytes.len(),
+                    m.n_cells()
+                );
             }
         }
     }
@@ -175,17 +201,26 @@ fn missing_node_references_are_errors_naming_both_tags() {
     let mut bad = t.clone();
     bad.replace_range(line_start..line_end, &parts.join(" "));
     let e = err_of("m41.msh", bad.as_bytes());
-    assert!(e.contains(&format!("element {elem} references node 99999")), "{e}");
+    assert!(
+        e.contains(&format!("element {elem} references node 99999")),
+        "{e}"
+    );
 
     let t = text("mixed-22-ascii.msh");
     let mut lines: Vec<String> = t.lines().map(str::to_string).collect();
-    let i = lines.iter().position(|l| l.split_whitespace().nth(1) == Some("2") && l.split_whitespace().count() == 8).unwrap();
+    let i = lines
+        .iter()
+        .position(|l| l.split_whitespace().nth(1) == Some("2") && l.split_whitespace().count() == 8)
+        .unwrap();
     let mut parts: Vec<String> = lines[i].split_whitespace().map(str::to_string).collect();
     parts[6] = "4242".into();
     let elem = parts[0].clone();
     lines[i] = parts.join(" ");
     let e = err_of("m22.msh", lines.join("\n").as_bytes());
-    assert!(e.contains(&format!("element {elem} references node 4242")), "{e}");
+    assert!(
+        e.contains(&format!("element {elem} references node 4242")),
+        "{e}"
+    );
 }
 
 #[test]
@@ -198,7 +233,10 @@ fn header_counts_larger_than_the_data_are_errors() {
     assert!(e.contains("header says 33 nodes"), "{e}");
     let els = t.find("$Elements\n").unwrap() + "$Elements\n".len();
     let line_end = els + t[els..].find('\n').unwrap();
-    let mut parts: Vec<String> = t[els..line_end].split_whitespace().map(str::to_string).collect();
+    let mut parts: Vec<String> = t[els..line_end]
+        .split_whitespace()
+        .map(str::to_string)
+        .collect();
     parts[1] = (parts[1].parse::<u64>().unwrap() + 5).to_string();
     let mut bad = t.clone();
     bad.replace_range(els..line_end, &parts.join(" "));

@@ -36,7 +36,9 @@ impl<'de> Deserialize<'de> for CellKind {
         match s.as_str() {
             "quad" | "quad4" => Ok(CellKind::Quad4),
             "tri" | "tri3" => Ok(CellKind::Tri3),
-            _ => Err(serde::de::Error::custom(format!("unknown cell type {s:?}: use \"quad\" or \"tri\""))),
+            _ => Err(serde::de::Error::custom(format!(
+                "unknown cell type {s:?}: use \"quad\" or \"tri\""
+            ))),
         }
     }
 }
@@ -44,7 +46,9 @@ impl<'de> Deserialize<'de> for CellKind {
 fn divisions(len: f64, h: f64, what: &str) -> Result<usize, String> {
     let n = (len / h).round();
     if !(h > 0.0) || !(len > 0.0) || n < 1.0 || ((n * h - len).abs() > 1e-9 * len) {
-        return Err(format!("{what} {len} is not a whole number of cells of size {h}"));
+        return Err(format!(
+            "{what} {len} is not a whole number of cells of size {h}"
+        ));
     }
     if n > 1e5 {
         return Err(format!("{what} {len} / cell size {h} gives too many cells"));
@@ -60,14 +64,25 @@ impl Block {
         let ny = divisions(self.height, self.h, "height")?;
         let nf = divisions(self.footing, self.h, "footing half-width")?;
         if nf > nx {
-            return Err(format!("footing half-width {} exceeds the width {}", self.footing, self.width));
+            return Err(format!(
+                "footing half-width {} exceeds the width {}",
+                self.footing, self.width
+            ));
         }
         let id = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
         let mut raw = RawMesh::default();
         for j in 0..=ny {
             for i in 0..=nx {
-                let x = if i == nx { self.width } else { i as f64 * self.h };
-                let y = if j == ny { self.height } else { j as f64 * self.h };
+                let x = if i == nx {
+                    self.width
+                } else {
+                    i as f64 * self.h
+                };
+                let y = if j == ny {
+                    self.height
+                } else {
+                    j as f64 * self.h
+                };
                 raw.nodes.push([x, y]);
                 raw.node_tags.push(raw.nodes.len() as u64);
             }

@@ -47,7 +47,8 @@ pub struct Format {
 /// Read a Gmsh mesh file and check it.
 pub fn read(path: impl AsRef<Path>) -> Result<(Mesh, Format), InputError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|e| InputError::new(path, format!("cannot read: {e}")))?;
+    let bytes =
+        std::fs::read(path).map_err(|e| InputError::new(path, format!("cannot read: {e}")))?;
     parse(path, &bytes)
 }
 
@@ -67,16 +68,29 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Format), InputError> {
         "0" => false,
         "1" => true,
         _ => {
-            return Err(fail("$MeshFormat", format!("bad header line {line:?}: expected 'version file-type data-size'")));
+            return Err(fail(
+                "$MeshFormat",
+                format!("bad header line {line:?}: expected 'version file-type data-size'"),
+            ));
         }
     };
     let data = match version.as_str() {
         "4.1" => super::msh41::parse(bytes, binary).map_err(|(p, w)| fail(&p, w))?,
-        "2.2" | "2.1" | "2.0" | "2" => super::msh22::parse(bytes, binary).map_err(|(p, w)| fail(&p, w))?,
-        "4" | "4.0" => {
-            return Err(fail("$MeshFormat", "MSH 4.0 is not supported: save as 4.1 or 2.2 (gmsh -format msh41)".into()));
+        "2.2" | "2.1" | "2.0" | "2" => {
+            super::msh22::parse(bytes, binary).map_err(|(p, w)| fail(&p, w))?
         }
-        v => return Err(fail("$MeshFormat", format!("unsupported MSH version {v:?}: supported are 4.1 and 2.2"))),
+        "4" | "4.0" => {
+            return Err(fail(
+                "$MeshFormat",
+                "MSH 4.0 is not supported: save as 4.1 or 2.2 (gmsh -format msh41)".into(),
+            ));
+        }
+        v => {
+            return Err(fail(
+                "$MeshFormat",
+                format!("unsupported MSH version {v:?}: supported are 4.1 and 2.2"),
+            ));
+        }
     };
     let mut names = data.names.clone();
     if let Some(body) = section_body(bytes, "PhysicalNames") {
@@ -142,7 +156,10 @@ fn parse_physical_names(body: &[u8]) -> Result<HashMap<(i32, i32), String>, Stri
             .next()
             .ok_or(format!("header says {count} names, found {i}"))?;
         let mut it = l.trim().splitn(3, char::is_whitespace);
-        let dim: i32 = it.next().and_then(|s| s.parse().ok()).ok_or(format!("bad line {l:?}"))?;
+        let dim: i32 = it
+            .next()
+            .and_then(|s| s.parse().ok())
+            .ok_or(format!("bad line {l:?}"))?;
         let tag: i32 = it
             .next()
             .and_then(|s| s.trim().parse().ok())
@@ -232,9 +249,22 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
     let mut cells = Vec::new();
     let mut used = vec![false; d.node_tags.len()];
     // Wrong cells first: a second-order mesh is a fault of its cells, not its lines.
-    let mut order: Vec<usize> = (0..n_el).collect();
-    order.sort_by_key(|&e| element_info(d.etype[e]).map_or(0, |i| -i.1));
-    for e in order {
+    for (e, &t) in d.etype.iter().enumerate() {
+        if matches!(element_info(t), Some((_, 2 | 3, _))) && t != 2 && t != 3 {
+            let (_, dim, name) = element_info(t).expect("matched");
+            let tag = d.etag[e];
+            return Err(elements(if dim == 3 {
+                format!(
+                    "element {tag} is a {name}: this is a 3D mesh, and mpm is 2D (plane strain); mesh a surface in the xy plane"
+                )
+            } else {
+                format!(
+                    "element {tag} is a {name}: supported 2D cells are 3-node triangles and 4-node quads (in Gmsh: Mesh.ElementOrder = 1, Mesh.SecondOrderIncomplete = 0)"
+                )
+            }));
+        }
+    }
+    for e in 0..n_el {
         let t = d.etype[e];
         let tag = d.etag[e];
         let (_, dim, name) = element_info(t)
@@ -242,29 +272,25 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
         let tags = &d.enodes[d.estart[e]..d.estart[e + 1]];
         let mut conn = [NONE; 4];
         for (k, &nt) in tags.iter().enumerate() {
-            let i = index
-                .get(nt)
-                .ok_or_else(|| elements(format!("element {tag} references node {nt}, which is not in $Nodes")))?;
+            let i = index.get(nt).ok_or_else(|| {
+                elements(format!(
+                    "element {tag} references node {nt}, which is not in $Nodes"
+                ))
+            })?;
             used[i as usize] = true;
             if k < 4 {
                 conn[k] = i;
             }
         }
         match (dim, t) {
-            (3, _) => {
-                return Err(elements(format!(
-                    "element {tag} is a {name}: this is a 3D mesh, and mpm is 2D (plane strain); mesh a surface in the xy plane"
-                )));
-            }
             (2, 2) | (2, 3) => {
                 cell_of[e] = cells.len() as u32;
-                let kind = if t == 2 { CellKind::Tri3 } else { CellKind::Quad4 };
+                let kind = if t == 2 {
+                    CellKind::Tri3
+                } else {
+                    CellKind::Quad4
+                };
                 cells.push((kind, tag, conn));
-            }
-            (2, _) => {
-                return Err(elements(format!(
-                    "element {tag} is a {name}: supported 2D cells are 3-node triangles and 4-node quads (in Gmsh: Mesh.ElementOrder = 1; no Mesh.SecondOrderIncomplete)"
-                )));
             }
             (1, 1) | (0, _) => {}
             (1, _) => {
@@ -272,7 +298,7 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
                     "element {tag} is a {name}: boundary lines must be 2-node lines (first-order mesh)"
                 )));
             }
-            _ => unreachable!("element_info gives dimensions 0 to 3"),
+            _ => unreachable!("other 2D and 3D types were refused above"),
         }
     }
     // A 2D mesh has one z.
@@ -288,7 +314,9 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
     if zmax - zmin > 1e-9 * extent.max(1.0) {
         return Err((
             "$Nodes".into(),
-            format!("z is not constant (from {zmin} to {zmax}): mpm needs a flat 2D mesh in the xy plane"),
+            format!(
+                "z is not constant (from {zmin} to {zmax}): mpm needs a flat 2D mesh in the xy plane"
+            ),
         ));
     }
     let mut keys: Vec<&(i32, i32)> = d.groups.keys().collect();
@@ -305,7 +333,11 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
         let name = name_of(k);
         match k.0 {
             2 => {
-                let mut cells: Vec<u32> = members.iter().map(|&e| cell_of[e as usize]).filter(|&c| c != NONE).collect();
+                let mut cells: Vec<u32> = members
+                    .iter()
+                    .map(|&e| cell_of[e as usize])
+                    .filter(|&c| c != NONE)
+                    .collect();
                 cells.sort_unstable();
                 cells.dedup();
                 raw.cell_sets.push(CellSet { name, cells });
@@ -330,7 +362,11 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
             0 => {
                 let mut nodes: Vec<u32> = members
                     .iter()
-                    .map(|&e| index.get(d.enodes[d.estart[e as usize]]).expect("checked above"))
+                    .map(|&e| {
+                        index
+                            .get(d.enodes[d.estart[e as usize]])
+                            .expect("checked above")
+                    })
                     .collect();
                 nodes.sort_unstable();
                 nodes.dedup();

@@ -2,14 +2,13 @@
 //! adjacency the solver walks when particles move.
 
 pub mod block;
-pub mod report;
 pub mod gmsh;
 mod msh22;
 mod msh41;
+pub mod report;
 
 use crate::shape::{Corners, signed_area};
 use serde::Serialize;
-use std::collections::HashMap;
 
 /// Marks a missing neighbour (a boundary edge) or an unused fourth node.
 pub const NONE: u32 = u32::MAX;
@@ -131,30 +130,30 @@ impl Mesh {
         let mut heights = Vec::with_capacity(raw_cells.len());
         let mut reoriented = 0usize;
         let mut first_reoriented = 0;
-        let mut max_size = 0.0f64;
-        for n in &nodes {
-            max_size = max_size.max(n[0].abs()).max(n[1].abs());
-        }
         for (kind, tag, mut conn) in raw_cells {
             let k = kind.nodes();
-            let mut pts: Vec<[f64; 2]> = conn[..k].iter().map(|&i| nodes[i as usize]).collect();
-            let mut area = signed_area(&pts);
+            let mut pts = [[0.0; 2]; 4];
+            for a in 0..k {
+                pts[a] = nodes[conn[a] as usize];
+            }
+            let mut area = signed_area(&pts[..k]);
             if area < 0.0 {
                 conn[..k].reverse();
-                pts.reverse();
+                pts[..k].reverse();
                 area = -area;
                 if reoriented == 0 {
                     first_reoriented = tag;
                 }
                 reoriented += 1;
             }
-            let longest = (0..k)
-                .map(|a| {
-                    let b = (a + 1) % k;
-                    (pts[b][0] - pts[a][0]).hypot(pts[b][1] - pts[a][1])
-                })
-                .fold(0.0, f64::max);
-            if area <= 1e-12 * longest * longest || !area.is_finite() {
+            let mut longest2 = 0.0f64;
+            for a in 0..k {
+                let b = (a + 1) % k;
+                let (dx, dy) = (pts[b][0] - pts[a][0], pts[b][1] - pts[a][1]);
+                longest2 = longest2.max(dx * dx + dy * dy);
+            }
+            let longest = longest2.sqrt();
+            if area <= 1e-12 * longest2 || !area.is_finite() {
                 return Err(format!("element {tag}: zero area ({area:e})"));
             }
             if kind == CellKind::Quad4 {
@@ -164,7 +163,7 @@ impl Mesh {
                     let q = pts[a];
                     let r = pts[(a + 1) % 4];
                     let cross = (q[0] - p[0]) * (r[1] - q[1]) - (q[1] - p[1]) * (r[0] - q[0]);
-                    if cross <= 1e-12 * longest * longest {
+                    if cross <= 1e-12 * longest2 {
                         return Err(format!(
                             "element {tag}: inverted or non-convex quadrilateral (corner {} at node {})",
                             a + 1,
@@ -190,7 +189,7 @@ impl Mesh {
             ));
         }
         let node_cells = build_node_cells(nodes.len(), &cells, &kinds);
-        let neighbours = build_neighbours(&cells, &kinds);
+        let neighbours = build_neighbours(&cells, &kinds, &node_cells);
         let mut used = vec![false; nodes.len()];
         for (c, k) in cells.iter().zip(&kinds) {
             for &n in &c[..k.nodes()] {
@@ -308,7 +307,12 @@ impl Mesh {
 
     /// Bounding box `[xmin, ymin, xmax, ymax]` of the nodes used by cells.
     pub fn bounding_box(&self) -> [f64; 4] {
-        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
         for (c, k) in self.cells.iter().zip(&self.kinds) {
             for &n in &c[..k.nodes()] {
                 let p = self.nodes[n as usize];
@@ -357,19 +361,22 @@ fn build_node_cells(n_nodes: usize, cells: &[[u32; 4]], kinds: &[CellKind]) -> C
     }
 }
 
-fn build_neighbours(cells: &[[u32; 4]], kinds: &[CellKind]) -> Vec<[u32; 4]> {
-    let mut by_edge: HashMap<(u32, u32), (u32, u8)> = HashMap::with_capacity(cells.len() * 2);
+/// The cell across each edge, found among the cells around the edge's first
+/// node: no hashing, a few comparisons per edge.
+fn build_neighbours(cells: &[[u32; 4]], kinds: &[CellKind], node_cells: &Csr) -> Vec<[u32; 4]> {
     let mut nb = vec![[NONE; 4]; cells.len()];
     for (ci, (c, k)) in cells.iter().zip(kinds).enumerate() {
         let k = k.nodes();
         for e in 0..k {
             let (a, b) = (c[e], c[(e + 1) % k]);
-            let key = (a.min(b), a.max(b));
-            if let Some((other, oe)) = by_edge.remove(&key) {
-                nb[ci][e] = other;
-                nb[other as usize][oe as usize] = ci as u32;
-            } else {
-                by_edge.insert(key, (ci as u32, e as u8));
+            for &other in node_cells.row(a as usize) {
+                if other as usize != ci {
+                    let o = &cells[other as usize][..kinds[other as usize].nodes()];
+                    if o.contains(&b) {
+                        nb[ci][e] = other;
+                        break;
+                    }
+                }
             }
         }
     }

@@ -6,6 +6,7 @@
 
 use super::gmsh::{GmshData, element_info, find_line};
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 type Fault = (String, String);
 
@@ -17,10 +18,17 @@ struct Cursor<'a> {
 
 impl<'a> Cursor<'a> {
     fn line_no(&self) -> usize {
-        self.b[..self.pos.min(self.b.len())].iter().filter(|&&c| c == b'\n').count() + 1
+        self.b[..self.pos.min(self.b.len())]
+            .iter()
+            .filter(|&&c| c == b'\n')
+            .count()
+            + 1
     }
     fn fault(&self, what: impl Into<String>) -> Fault {
-        (format!("{} (line {})", self.section, self.line_no()), what.into())
+        (
+            format!("{} (line {})", self.section, self.line_no()),
+            what.into(),
+        )
     }
     fn token(&mut self) -> Option<&'a str> {
         while self.pos < self.b.len() && self.b[self.pos].is_ascii_whitespace() {
@@ -30,11 +38,14 @@ impl<'a> Cursor<'a> {
         while self.pos < self.b.len() && !self.b[self.pos].is_ascii_whitespace() {
             self.pos += 1;
         }
-        (self.pos > start).then(|| std::str::from_utf8(&self.b[start..self.pos]).unwrap_or("\u{fffd}"))
+        (self.pos > start)
+            .then(|| std::str::from_utf8(&self.b[start..self.pos]).unwrap_or("\u{fffd}"))
     }
     fn parse<T: std::str::FromStr>(&mut self, what: &str) -> Result<T, Fault> {
         match self.token() {
-            Some(t) => t.parse().map_err(|_| self.fault(format!("expected {what}, found {t:?}"))),
+            Some(t) => t
+                .parse()
+                .map_err(|_| self.fault(format!("expected {what}, found {t:?}"))),
             None => Err(self.fault(format!("unexpected end of file: expected {what}"))),
         }
     }
@@ -54,10 +65,14 @@ impl<'a> Cursor<'a> {
         Ok(s)
     }
     fn i32(&mut self, what: &str) -> Result<i32, Fault> {
-        Ok(i32::from_le_bytes(self.bytes(4, what)?.try_into().expect("4 bytes")))
+        Ok(i32::from_le_bytes(
+            self.bytes(4, what)?.try_into().expect("4 bytes"),
+        ))
     }
     fn f64(&mut self, what: &str) -> Result<f64, Fault> {
-        Ok(f64::from_le_bytes(self.bytes(8, what)?.try_into().expect("8 bytes")))
+        Ok(f64::from_le_bytes(
+            self.bytes(8, what)?.try_into().expect("8 bytes"),
+        ))
     }
     fn expect(&mut self, tag: &str, counted: &str) -> Result<(), Fault> {
         match self.token() {
@@ -88,7 +103,9 @@ pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
     let size: usize = fmt.parse("data size")?;
     if binary {
         if size != 8 {
-            return Err(fmt.fault(format!("binary data size {size} is not supported (only 8-byte doubles)")));
+            return Err(fmt.fault(format!(
+                "binary data size {size} is not supported (only 8-byte doubles)"
+            )));
         }
         fmt.next_line();
         let one = fmt.i32("the endianness check")?;
@@ -122,10 +139,17 @@ pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
     let mut c = section(bytes, "Elements", c.pos)?;
     c.section = "$Elements";
     let n: usize = c.parse("the number of elements")?;
-    let mut seen: HashMap<(i32, [u64; 4]), u32> = HashMap::with_capacity(n.min(bytes.len()));
+    let mut seen: HashMap<(i32, [u64; 4]), u32, BuildHasherDefault<FastHash>> =
+        HashMap::with_capacity_and_hasher(n.min(bytes.len()), Default::default());
     let mut nodes = Vec::with_capacity(32);
     let mut tags = Vec::with_capacity(8);
-    let mut add = |d: &mut GmshData, c: &Cursor, etype: i32, tag: i64, tags: &[i64], nodes: &[u64]| -> Result<(), Fault> {
+    let mut add = |d: &mut GmshData,
+                   c: &Cursor,
+                   etype: i32,
+                   tag: i64,
+                   tags: &[i64],
+                   nodes: &[u64]|
+     -> Result<(), Fault> {
         if tag <= 0 {
             return Err(c.fault(format!("bad element tag {tag}")));
         }
@@ -134,20 +158,21 @@ pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
                 "element {tag} belongs to mesh partitions: partitioned meshes are not supported, save the mesh unpartitioned"
             )));
         }
-        let (_, dim, _) = element_info(etype).ok_or_else(|| c.fault(format!("element {tag}: unknown Gmsh element type {etype}")))?;
+        let (_, dim, _) = element_info(etype)
+            .ok_or_else(|| c.fault(format!("element {tag}: unknown Gmsh element type {etype}")))?;
         let e = if nodes.len() <= 4 {
             let mut key = [0u64; 4];
             key[..nodes.len()].copy_from_slice(nodes);
-            *seen.entry((etype, key)).or_insert_with(|| d.push_element(etype, tag as u64, nodes))
+            *seen
+                .entry((etype, key))
+                .or_insert_with(|| d.push_element(etype, tag as u64, nodes))
         } else {
             d.push_element(etype, tag as u64, nodes)
         };
-        if let Some(&phys) = tags.first() {
-            if phys != 0 {
-                let g = d.groups.entry((dim, phys as i32)).or_default();
-                if g.last() != Some(&e) {
-                    g.push(e);
-                }
+        if let Some(&phys) = tags.first().filter(|&&p| p != 0) {
+            let g = d.groups.entry((dim, phys as i32)).or_default();
+            if g.last() != Some(&e) {
+                g.push(e);
             }
         }
         Ok(())
@@ -159,9 +184,12 @@ pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
             let etype = c.i32("an element block header")?;
             let count = c.i32("an element block header")?;
             let ntags = c.i32("an element block header")?;
-            let (nn, _, _) = element_info(etype).ok_or_else(|| c.fault(format!("unknown Gmsh element type {etype}")))?;
+            let (nn, _, _) = element_info(etype)
+                .ok_or_else(|| c.fault(format!("unknown Gmsh element type {etype}")))?;
             if count <= 0 || ntags < 0 || read + count as usize > n {
-                return Err(c.fault(format!("bad element block header ({etype} {count} {ntags})")));
+                return Err(c.fault(format!(
+                    "bad element block header ({etype} {count} {ntags})"
+                )));
             }
             for _ in 0..count {
                 let what = format!("element {} of {n}", read + 1);
@@ -190,7 +218,9 @@ pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
             for _ in 0..ntags {
                 tags.push(c.parse("an element tag")?);
             }
-            let (nn, _, _) = element_info(etype).ok_or_else(|| c.fault(format!("element {tag}: unknown Gmsh element type {etype}")))?;
+            let (nn, _, _) = element_info(etype).ok_or_else(|| {
+                c.fault(format!("element {tag}: unknown Gmsh element type {etype}"))
+            })?;
             nodes.clear();
             for _ in 0..nn {
                 nodes.push(c.parse("a node tag")?);
@@ -212,4 +242,33 @@ fn push_node(c: &mut Cursor, d: &mut GmshData, tag: i64, xyz: [f64; 3]) -> Resul
     d.node_tags.push(tag as u64);
     d.coords.push(xyz);
     Ok(())
+}
+
+/// A multiply-rotate hash for the element keys: several times faster than
+/// SipHash, and these keys come from a file, not from an attacker.
+#[derive(Default)]
+struct FastHash(u64);
+
+impl Hasher for FastHash {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    #[inline]
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(x as u64);
+    }
+    fn write_i32(&mut self, x: i32) {
+        self.write_u64(x as u32 as u64);
+    }
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }

@@ -14,13 +14,22 @@ pub(super) fn parse(bytes: &[u8], _binary: bool) -> Result<GmshData, Fault> {
         ));
     }
     // mshio can panic on some malformed input; a panic must never reach the user.
-    let parsed = std::panic::catch_unwind(|| mshio::parse_msh_bytes(bytes).map_err(|e| describe(bytes, &e)));
+    let parsed =
+        std::panic::catch_unwind(|| mshio::parse_msh_bytes(bytes).map_err(|e| describe(bytes, &e)));
     let msh = match parsed {
         Ok(r) => r?,
-        Err(_) => return Err(("MSH 4.1".into(), "malformed file (the 4.1 parser gave up)".into())),
+        Err(_) => {
+            return Err((
+                "MSH 4.1".into(),
+                "malformed file (the 4.1 parser gave up)".into(),
+            ));
+        }
     };
     let mut d = GmshData::default();
-    let nodes = msh.data.nodes.ok_or(("$Nodes".to_string(), "no $Nodes section".to_string()))?;
+    let nodes = msh
+        .data
+        .nodes
+        .ok_or(("$Nodes".to_string(), "no $Nodes section".to_string()))?;
     let mut next_tag = nodes.min_node_tag;
     for block in &nodes.node_blocks {
         let mut tags: Vec<u64> = Vec::new();
@@ -44,7 +53,11 @@ pub(super) fn parse(bytes: &[u8], _binary: bool) -> Result<GmshData, Fault> {
     if (d.node_tags.len() as u64) < nodes.num_nodes {
         return Err((
             "$Nodes".into(),
-            format!("header says {} nodes, the blocks hold {}", nodes.num_nodes, d.node_tags.len()),
+            format!(
+                "header says {} nodes, the blocks hold {}",
+                nodes.num_nodes,
+                d.node_tags.len()
+            ),
         ));
     }
     let elements = msh
@@ -52,12 +65,30 @@ pub(super) fn parse(bytes: &[u8], _binary: bool) -> Result<GmshData, Fault> {
         .elements
         .ok_or(("$Elements".to_string(), "no $Elements section".to_string()))?;
     let physicals = |dim: i32, tag: i32| -> Vec<i32> {
-        let Some(ent) = &msh.data.entities else { return vec![] };
+        let Some(ent) = &msh.data.entities else {
+            return vec![];
+        };
         match dim {
-            0 => ent.points.iter().find(|p| p.tag == tag).map(|p| p.physical_tags.clone()),
-            1 => ent.curves.iter().find(|p| p.tag == tag).map(|p| p.physical_tags.clone()),
-            2 => ent.surfaces.iter().find(|p| p.tag == tag).map(|p| p.physical_tags.clone()),
-            _ => ent.volumes.iter().find(|p| p.tag == tag).map(|p| p.physical_tags.clone()),
+            0 => ent
+                .points
+                .iter()
+                .find(|p| p.tag == tag)
+                .map(|p| p.physical_tags.clone()),
+            1 => ent
+                .curves
+                .iter()
+                .find(|p| p.tag == tag)
+                .map(|p| p.physical_tags.clone()),
+            2 => ent
+                .surfaces
+                .iter()
+                .find(|p| p.tag == tag)
+                .map(|p| p.physical_tags.clone()),
+            _ => ent
+                .volumes
+                .iter()
+                .find(|p| p.tag == tag)
+                .map(|p| p.physical_tags.clone()),
         }
         .unwrap_or_default()
     };
@@ -68,7 +99,10 @@ pub(super) fn parse(bytes: &[u8], _binary: bool) -> Result<GmshData, Fault> {
         for el in &block.elements {
             let e = d.push_element(etype, el.element_tag, &el.nodes);
             for &p in &phys {
-                d.groups.entry((block.entity_dim, p.abs())).or_default().push(e);
+                d.groups
+                    .entry((block.entity_dim, p.abs()))
+                    .or_default()
+                    .push(e);
             }
             total += 1;
         }
@@ -76,7 +110,10 @@ pub(super) fn parse(bytes: &[u8], _binary: bool) -> Result<GmshData, Fault> {
     if total < elements.num_elements {
         return Err((
             "$Elements".into(),
-            format!("header says {} elements, the blocks hold {total}", elements.num_elements),
+            format!(
+                "header says {} elements, the blocks hold {total}",
+                elements.num_elements
+            ),
         ));
     }
     Ok(d)
@@ -93,10 +130,17 @@ fn describe(bytes: &[u8], e: &MshParserError<&[u8]>) -> Fault {
     let mut ctx: Vec<String> = trace[1..]
         .iter()
         .rev()
-        .map(|(_, k)| k.context().map(str::to_string).unwrap_or_else(|| k.to_string()))
+        .map(|(_, k)| {
+            k.context()
+                .map(str::to_string)
+                .unwrap_or_else(|| k.to_string())
+        })
         .collect();
     ctx.dedup();
-    let what = first.context().map(str::to_string).unwrap_or_else(|| first.to_string());
+    let what = first
+        .context()
+        .map(str::to_string)
+        .unwrap_or_else(|| first.to_string());
     let place = format!("line {line}");
     if ctx.is_empty() {
         (place, what)

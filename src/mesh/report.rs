@@ -36,13 +36,28 @@ impl MeshReport {
         let mut groups = Vec::new();
         for s in &mesh.cell_sets {
             let nodes = mesh.group_nodes(&s.name).map_or(0, |v| v.len());
-            groups.push(GroupReport { name: s.name.clone(), dim: 2, entities: s.cells.len(), nodes });
+            groups.push(GroupReport {
+                name: s.name.clone(),
+                dim: 2,
+                entities: s.cells.len(),
+                nodes,
+            });
         }
         for s in &mesh.edge_sets {
-            groups.push(GroupReport { name: s.name.clone(), dim: 1, entities: s.edges.len(), nodes: s.nodes.len() });
+            groups.push(GroupReport {
+                name: s.name.clone(),
+                dim: 1,
+                entities: s.edges.len(),
+                nodes: s.nodes.len(),
+            });
         }
         for s in &mesh.node_sets {
-            groups.push(GroupReport { name: s.name.clone(), dim: 0, entities: s.nodes.len(), nodes: s.nodes.len() });
+            groups.push(GroupReport {
+                name: s.name.clone(),
+                dim: 0,
+                entities: s.nodes.len(),
+                nodes: s.nodes.len(),
+            });
         }
         let (mut amin, mut amax) = (180.0f64, 0.0f64);
         for c in 0..mesh.n_cells() {
@@ -52,7 +67,8 @@ impl MeshReport {
                 let (u, v) = (p[(a + k - 1) % k], p[(a + 1) % k]);
                 let d1 = [u[0] - p[a][0], u[1] - p[a][1]];
                 let d2 = [v[0] - p[a][0], v[1] - p[a][1]];
-                let cos = (d1[0] * d2[0] + d1[1] * d2[1]) / (d1[0].hypot(d1[1]) * d2[0].hypot(d2[1]));
+                let cos =
+                    (d1[0] * d2[0] + d1[1] * d2[1]) / (d1[0].hypot(d1[1]) * d2[0].hypot(d2[1]));
                 let ang = cos.clamp(-1.0, 1.0).acos().to_degrees();
                 amin = amin.min(ang);
                 amax = amax.max(ang);
@@ -60,19 +76,25 @@ impl MeshReport {
         }
         let mut problems = Vec::new();
         if mesh.cell_sets.is_empty() {
-            problems.push("no 2D physical group: a case cannot assign a material by group name".to_string());
+            problems.push(
+                "no 2D physical group: a case cannot assign a material by group name".to_string(),
+            );
         } else {
             let g = mesh.cell_group_index();
             let orphans = g.iter().filter(|&&i| i < 0).count();
             if orphans > 0 {
-                problems.push(format!("{orphans} cells are in no 2D physical group and will get no particles"));
+                problems.push(format!(
+                    "{orphans} cells are in no 2D physical group and will get no particles"
+                ));
             }
         }
         if mesh.edge_sets.is_empty() && mesh.node_sets.is_empty() {
             problems.push("no 1D or 0D physical group: no boundary can be named".to_string());
         }
         if amin < 5.0 {
-            problems.push(format!("a cell angle of {amin:.2} degrees: slivers make the time step tiny"));
+            problems.push(format!(
+                "a cell angle of {amin:.2} degrees: slivers make the time step tiny"
+            ));
         }
         MeshReport {
             nodes: mesh.n_nodes(),
@@ -95,13 +117,25 @@ impl MeshReport {
     pub fn text(&self) -> String {
         let mut s = format!(
             "nodes {}\ncells {} ({} triangles, {} quads)\narea {:.6}\nbounding box x {} .. {}, y {} .. {}\nsmallest cell height {:.6}\ncell angles {:.1} .. {:.1} degrees\ngroups:\n",
-            self.nodes, self.cells, self.tri3, self.quad4, self.area,
-            self.bounding_box[0], self.bounding_box[2], self.bounding_box[1], self.bounding_box[3],
-            self.min_height, self.min_angle_deg, self.max_angle_deg
+            self.nodes,
+            self.cells,
+            self.tri3,
+            self.quad4,
+            self.area,
+            self.bounding_box[0],
+            self.bounding_box[2],
+            self.bounding_box[1],
+            self.bounding_box[3],
+            self.min_height,
+            self.min_angle_deg,
+            self.max_angle_deg
         );
         for g in &self.groups {
             let what = ["points", "edges", "cells"][g.dim];
-            s.push_str(&format!("  {:<16} {}D  {} {what}, {} nodes\n", g.name, g.dim, g.entities, g.nodes));
+            s.push_str(&format!(
+                "  {:<16} {}D  {} {what}, {} nodes\n",
+                g.name, g.dim, g.entities, g.nodes
+            ));
         }
         for n in &self.notes {
             s.push_str(&format!("note: {n}\n"));
@@ -109,7 +143,11 @@ impl MeshReport {
         for p in &self.problems {
             s.push_str(&format!("problem: {p}\n"));
         }
-        s.push_str(if self.fit { "fit to compute: yes\n" } else { "fit to compute: no\n" });
+        s.push_str(if self.fit {
+            "fit to compute: yes\n"
+        } else {
+            "fit to compute: no\n"
+        });
         s
     }
 }

@@ -22,7 +22,9 @@ pub fn mesh_grid(mesh: &Mesh) -> Grid<'_> {
     let mut point_data = vec![Array::new(
         "gmsh_tag",
         1,
-        Values::I64(Cow::Owned(mesh.node_tags.iter().map(|&t| t as i64).collect())),
+        Values::I64(Cow::Owned(
+            mesh.node_tags.iter().map(|&t| t as i64).collect(),
+        )),
     )];
     let node_groups = mesh
         .edge_sets
@@ -42,7 +44,9 @@ pub fn mesh_grid(mesh: &Mesh) -> Grid<'_> {
         Array::new(
             "gmsh_tag",
             1,
-            Values::I64(Cow::Owned(mesh.cell_tags.iter().map(|&t| t as i64).collect())),
+            Values::I64(Cow::Owned(
+                mesh.cell_tags.iter().map(|&t| t as i64).collect(),
+            )),
         ),
     ];
     Grid {
