@@ -31,8 +31,9 @@ fn err_of(name: &str, bytes: &[u8]) -> String {
 
 /// A mesh as sets of coordinates, independent of tags and order.
 type Points = Vec<[i64; 2]>;
+type Canonical = (Vec<(CellKind, Points)>, Vec<(String, Points)>);
 
-fn canonical(m: &Mesh) -> (Vec<(CellKind, Points)>, Vec<(String, Points)>) {
+fn canonical(m: &Mesh) -> Canonical {
     let key = |n: u32| {
         let p = m.nodes[n as usize];
         [(p[0] * 1e9).round() as i64, (p[1] * 1e9).round() as i64]
