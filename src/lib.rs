@@ -7,6 +7,7 @@
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod error;
+pub mod material;
 pub mod mesh;
 pub mod output;
 pub mod particles;
