@@ -13,10 +13,19 @@ use serde::Serialize;
 /// Marks a missing neighbour (a boundary edge) or an unused fourth node.
 pub const NONE: u32 = u32::MAX;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum CellKind {
     Tri3,
     Quad4,
+}
+
+impl Serialize for CellKind {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(match self {
+            CellKind::Tri3 => "tri",
+            CellKind::Quad4 => "quad",
+        })
+    }
 }
 
 impl CellKind {
