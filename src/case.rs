@@ -242,14 +242,17 @@ impl Case {
     /// Parse a case from text; `file` names it in messages and resolves a
     /// relative mesh path. `overrides` are `key.path=value` pairs.
     pub fn parse(file: &Path, text: &str, overrides: &[String]) -> Result<Case, InputError> {
-        let mut value: toml::Table = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let mut value: toml::Table =
+            toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
         for o in overrides {
-            apply_override(&mut value, o).map_err(|w| InputError::at(file, format!("--set {o}"), w))?;
+            apply_override(&mut value, o)
+                .map_err(|w| InputError::at(file, format!("--set {o}"), w))?;
         }
         let case: Case = if overrides.is_empty() {
             toml::from_str(text).map_err(|e| toml_error(file, text, &e))?
         } else {
-            let merged = toml::to_string(&value).map_err(|e| InputError::new(file, e.to_string()))?;
+            let merged =
+                toml::to_string(&value).map_err(|e| InputError::new(file, e.to_string()))?;
             toml::from_str(&merged).map_err(|e| {
                 let mut err = toml_error(file, &merged, &e);
                 err.place = Some(format!("after --set {}", overrides.join(" ")));
@@ -262,7 +265,8 @@ impl Case {
 
     /// Read a case file.
     pub fn read(file: &Path, overrides: &[String]) -> Result<Case, InputError> {
-        let text = std::fs::read_to_string(file).map_err(|e| InputError::new(file, format!("cannot read: {e}")))?;
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| InputError::new(file, format!("cannot read: {e}")))?;
         let mut case = Case::parse(file, &text, overrides)?;
         if let Some(f) = &case.mesh.file {
             if f.is_relative() {
@@ -287,71 +291,159 @@ impl Case {
             Err(InputError::at(file, place, what))
         };
         match (&self.mesh.file, &self.mesh.block) {
-            (Some(_), Some(_)) => return bad("mesh", 0, "file", "give either mesh.file or mesh.block, not both".into()),
+            (Some(_), Some(_)) => {
+                return bad(
+                    "mesh",
+                    0,
+                    "file",
+                    "give either mesh.file or mesh.block, not both".into(),
+                );
+            }
             (None, None) => return bad("mesh", 0, "file", "give mesh.file or mesh.block".into()),
             _ => {}
         }
         if self.materials.is_empty() {
-            return bad("materials", 0, "group", "no materials: add a [[materials]] table".into());
+            return bad(
+                "materials",
+                0,
+                "group",
+                "no materials: add a [[materials]] table".into(),
+            );
         }
         for (i, m) in self.materials.iter().enumerate() {
             if !(m.e > 0.0 && m.e.is_finite()) {
                 return bad("materials", i, "E", format!("E = {} must be positive", m.e));
             }
             if !(m.nu > -1.0 && m.nu < 0.5) {
-                return bad("materials", i, "nu", format!("nu = {} must be in (-1, 0.5)", m.nu));
+                return bad(
+                    "materials",
+                    i,
+                    "nu",
+                    format!("nu = {} must be in (-1, 0.5)", m.nu),
+                );
             }
             if !(m.density > 0.0 && m.density.is_finite()) {
-                return bad("materials", i, "density", format!("density = {} must be positive", m.density));
+                return bad(
+                    "materials",
+                    i,
+                    "density",
+                    format!("density = {} must be positive", m.density),
+                );
             }
             match (m.model, m.cohesion) {
-                (ModelKind::Tresca, None) => return bad("materials", i, "model", "a tresca material needs cohesion".into()),
+                (ModelKind::Tresca, None) => {
+                    return bad(
+                        "materials",
+                        i,
+                        "model",
+                        "a tresca material needs cohesion".into(),
+                    );
+                }
                 (ModelKind::Tresca, Some(c)) if !(c > 0.0 && c.is_finite()) => {
-                    return bad("materials", i, "cohesion", format!("cohesion = {c} must be positive"));
+                    return bad(
+                        "materials",
+                        i,
+                        "cohesion",
+                        format!("cohesion = {c} must be positive"),
+                    );
                 }
                 (ModelKind::Elastic, Some(_)) => {
-                    return bad("materials", i, "cohesion", "an elastic material takes no cohesion".into());
+                    return bad(
+                        "materials",
+                        i,
+                        "cohesion",
+                        "an elastic material takes no cohesion".into(),
+                    );
                 }
                 _ => {}
             }
         }
         let s = &self.solver;
         if !(s.courant > 0.0 && s.courant <= 1.0) {
-            return bad("solver", 0, "courant", format!("courant = {} must be in (0, 1]: above 1 the explicit scheme is unstable", s.courant));
+            return bad(
+                "solver",
+                0,
+                "courant",
+                format!(
+                    "courant = {} must be in (0, 1]: above 1 the explicit scheme is unstable",
+                    s.courant
+                ),
+            );
         }
         if !(0.0..1.0).contains(&s.damping) {
-            return bad("solver", 0, "damping", format!("damping = {} must be in [0, 1)", s.damping));
+            return bad(
+                "solver",
+                0,
+                "damping",
+                format!("damping = {} must be in [0, 1)", s.damping),
+            );
         }
-        for (key, v) in [("force_tolerance", s.force_tolerance), ("energy_tolerance", s.energy_tolerance)] {
+        for (key, v) in [
+            ("force_tolerance", s.force_tolerance),
+            ("energy_tolerance", s.energy_tolerance),
+        ] {
             if !(v > 0.0 && v < 1.0) {
                 return bad("solver", 0, key, format!("{key} = {v} must be in (0, 1)"));
             }
         }
         if s.max_steps_per_load_step == 0 {
-            return bad("solver", 0, "max_steps_per_load_step", "must be at least 1".into());
+            return bad(
+                "solver",
+                0,
+                "max_steps_per_load_step",
+                "must be at least 1".into(),
+            );
         }
         if let Some(l) = &self.load {
             if !(l.increment > 0.0 && l.increment.is_finite()) {
-                return bad("load", 0, "increment", format!("increment = {} must be positive", l.increment));
+                return bad(
+                    "load",
+                    0,
+                    "increment",
+                    format!("increment = {} must be positive", l.increment),
+                );
             }
             if !(l.max >= l.increment && l.max.is_finite()) {
-                return bad("load", 0, "max", format!("max = {} must be at least the increment", l.max));
+                return bad(
+                    "load",
+                    0,
+                    "max",
+                    format!("max = {} must be at least the increment", l.max),
+                );
             }
             if l.max / l.increment > 1e6 {
                 return bad("load", 0, "max", "more than a million load steps".into());
             }
         }
         if self.gravity.enabled && !(self.gravity.g > 0.0 && self.gravity.g.is_finite()) {
-            return bad("gravity", 0, "g", format!("g = {} must be positive", self.gravity.g));
+            return bad(
+                "gravity",
+                0,
+                "g",
+                format!("g = {} must be positive", self.gravity.g),
+            );
         }
         if let Some(m) = self.stop.max_settlement {
             if !(m > 0.0) {
-                return bad("stop", 0, "max_settlement", format!("max_settlement = {m} must be positive"));
+                return bad(
+                    "stop",
+                    0,
+                    "max_settlement",
+                    format!("max_settlement = {m} must be positive"),
+                );
             }
         }
         for f in &self.output.fields {
             if !PARTICLE_FIELDS.contains(&f.as_str()) {
-                return bad("output", 0, "fields", format!("unknown field {f:?}; fields are {}", PARTICLE_FIELDS.join(", ")));
+                return bad(
+                    "output",
+                    0,
+                    "fields",
+                    format!(
+                        "unknown field {f:?}; fields are {}",
+                        PARTICLE_FIELDS.join(", ")
+                    ),
+                );
             }
         }
         if self.particles.per_cell == 0 {
@@ -437,7 +529,8 @@ mod tests {
         let c = Case::default_case(&[]).unwrap();
         assert_eq!(c.particles.per_cell, 4);
         assert!(c.solver.evs);
-        let c = Case::default_case(&["solver.evs=false".into(), "particles.per_cell=1".into()]).unwrap();
+        let c = Case::default_case(&["solver.evs=false".into(), "particles.per_cell=1".into()])
+            .unwrap();
         assert!(!c.solver.evs);
         assert_eq!(c.particles.per_cell, 1);
         // the case as run parses back to the same thing
@@ -448,17 +541,38 @@ mod tests {
     #[test]
     fn bad_cases_name_the_line_and_the_key() {
         let base = DEFAULT_CASE;
-        let e = parse(&base.replace("nu = 0.495", "nu = 0.5")).unwrap_err().to_string();
-        assert!(e.contains("c.toml: line") && e.contains("materials.nu") && e.contains("0.5"), "{e}");
-        let e = parse(&base.replace("E = 200e6", "E = -1.0")).unwrap_err().to_string();
+        let e = parse(&base.replace("nu = 0.495", "nu = 0.5"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("c.toml: line") && e.contains("materials.nu") && e.contains("0.5"),
+            "{e}"
+        );
+        let e = parse(&base.replace("E = 200e6", "E = -1.0"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("materials.E"), "{e}");
-        let e = parse(&base.replace("courant = 0.9", "courant = 1.5")).unwrap_err().to_string();
-        assert!(e.contains("solver.courant") && e.contains("unstable"), "{e}");
-        let e = parse(&base.replace("[solver]", "[solver]\nbogus = 3")).unwrap_err().to_string();
-        assert!(e.contains("unknown field `bogus`") && e.contains("line"), "{e}");
-        let e = parse(&base.replace("evs = true", "evs = \"yes\"")).unwrap_err().to_string();
+        let e = parse(&base.replace("courant = 0.9", "courant = 1.5"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("solver.courant") && e.contains("unstable"),
+            "{e}"
+        );
+        let e = parse(&base.replace("[solver]", "[solver]\nbogus = 3"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("unknown field `bogus`") && e.contains("line"),
+            "{e}"
+        );
+        let e = parse(&base.replace("evs = true", "evs = \"yes\""))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("line") && e.contains("bool"), "{e}");
-        let e = Case::default_case(&["solver.courant=2".into()]).unwrap_err().to_string();
+        let e = Case::default_case(&["solver.courant=2".into()])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("courant"), "{e}");
         assert!(!e.contains('\n'));
     }

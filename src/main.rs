@@ -32,6 +32,23 @@ enum Command {
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
+    /// Run a case: the quasi-static footing solve to failure.
+    Run {
+        /// A case file (TOML); without it, the compiled-in default case.
+        case: Option<PathBuf>,
+        /// Override a case value, e.g. --set solver.evs=false (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Output folder [default: out/<case name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress line.
+        #[arg(short, long)]
+        quiet: bool,
+        /// Print the case as it would run, defaults filled in, and stop.
+        #[arg(long)]
+        print_case: bool,
+    },
     /// Seed material points in every cell of a mesh.
     #[command(after_help = format!("Supported particles per cell: {}", seed::SUPPORTED))]
     Seed {
@@ -69,6 +86,50 @@ fn read_mesh(file: &Path) -> Result<Mesh> {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Run {
+            case,
+            set,
+            out,
+            quiet,
+            print_case,
+        } => {
+            let (case_path, c) = match &case {
+                Some(p) => (p.clone(), mpm::case::Case::read(p, &set)?),
+                None => (
+                    PathBuf::from("<default case>"),
+                    mpm::case::Case::default_case(&set)?,
+                ),
+            };
+            if print_case {
+                print!("{}", c.to_toml());
+                return Ok(());
+            }
+            let stem = case
+                .as_ref()
+                .and_then(|p| p.file_stem())
+                .map_or("default".into(), |s| s.to_string_lossy().to_string());
+            let out = out.unwrap_or_else(|| PathBuf::from("out").join(stem));
+            if c.solver.threads > 0 {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(c.solver.threads)
+                    .build_global()
+                    .ok();
+            }
+            let opts = mpm::run::RunOptions {
+                out: out.clone(),
+                progress: !quiet,
+            };
+            let summary = mpm::run::run(&c, &case_path, &opts)?;
+            print!("{}", summary.text());
+            println!("output in {}", out.display());
+            if let mpm::solver::quasi_static::Stop::Error { message } = &summary.stop {
+                bail!(
+                    "{}: {message} (output so far is in {})",
+                    case_path.display(),
+                    out.display()
+                );
+            }
+        }
         Command::Mesh { file, json, output } => {
             let t = Instant::now();
             let (mesh, format) = gmsh::read(&file)?;

@@ -129,7 +129,11 @@ impl Tresca {
         p[order[1]] = n2;
         p[order[2]] = n3;
         // Back to xy with the unchanged in-plane directions.
-        let (cos2, sin2) = if radius > 0.0 { (half / radius, s[2] / radius) } else { (1.0, 0.0) };
+        let (cos2, sin2) = if radius > 0.0 {
+            (half / radius, s[2] / radius)
+        } else {
+            (1.0, 0.0)
+        };
         let (c_new, r_new) = (0.5 * (p[0] + p[1]), 0.5 * (p[0] - p[1]));
         s[0] = c_new + r_new * cos2;
         s[1] = c_new - r_new * cos2;
@@ -211,7 +215,11 @@ mod tests {
         let kind = m.update_with_return(&mut s, de, &mut ep);
         assert_eq!(kind, want, "stress {s:?}");
         // on the yield surface to rounding
-        assert!(m.yield_function(&s).abs() < 1e-9 * m.c, "f = {}", m.yield_function(&s));
+        assert!(
+            m.yield_function(&s).abs() < 1e-9 * m.c,
+            "f = {}",
+            m.yield_function(&s)
+        );
         // Tresca is pressure-independent: the mean stress is the trial's
         let mut trial = start;
         m.elastic.add_increment(&mut trial, de);
@@ -236,7 +244,10 @@ mod tests {
         let m = clay();
         let mut s = [0.0; 4];
         let mut ep = 0.0;
-        assert_eq!(m.update_with_return(&mut s, [1e-4, -1e-4, 0.0], &mut ep), Return::Elastic);
+        assert_eq!(
+            m.update_with_return(&mut s, [1e-4, -1e-4, 0.0], &mut ep),
+            Return::Elastic
+        );
         let g = m.elastic.g;
         assert!((s[0] - 2.0 * g * 1e-4).abs() < 1e-6 && s[3].abs() < 1e-6 && ep == 0.0);
     }
@@ -244,9 +255,17 @@ mod tests {
     #[test]
     fn tresca_main_plane_return() {
         // pure shear in the plane: sigma_zz stays in the middle
-        check_return([-100e3, -100e3, 0.0, -100e3], [0.0, 0.0, 3e-3], Return::MainPlane);
+        check_return(
+            [-100e3, -100e3, 0.0, -100e3],
+            [0.0, 0.0, 3e-3],
+            Return::MainPlane,
+        );
         // oblique principal axes
-        check_return([-50e3, -200e3, 30e3, -120e3], [2e-3, -1e-3, 1e-3], Return::MainPlane);
+        check_return(
+            [-50e3, -200e3, 30e3, -120e3],
+            [2e-3, -1e-3, 1e-3],
+            Return::MainPlane,
+        );
         check_return([0.0, 0.0, 0.0, 0.0], [1e-3, -1e-3, 0.0], Return::MainPlane);
     }
 
@@ -263,7 +282,11 @@ mod tests {
     #[test]
     fn tresca_left_corner_return() {
         // extension in y with x and zz both low: sigma_2 = sigma_3 after return
-        check_return([-40e3, 0.0, 0.0, -40e3], [0.0, 3e-3, 0.0], Return::LeftCorner);
+        check_return(
+            [-40e3, 0.0, 0.0, -40e3],
+            [0.0, 3e-3, 0.0],
+            Return::LeftCorner,
+        );
     }
 
     #[test]

@@ -16,6 +16,10 @@ pub struct Block {
     pub cells: CellKind,
     /// Half-width of the footing on the top, from x = 0.
     pub footing: f64,
+    /// Height of empty cells above the surface (group `air`), room for the
+    /// heave; empty cells cost nothing.
+    #[serde(default)]
+    pub air: f64,
 }
 
 impl Default for Block {
@@ -26,6 +30,7 @@ impl Default for Block {
             h: 0.5,
             cells: CellKind::Quad4,
             footing: 1.0,
+            air: 0.0,
         }
     }
 }
@@ -57,11 +62,19 @@ fn divisions(len: f64, h: f64, what: &str) -> Result<usize, String> {
 }
 
 impl Block {
-    /// Groups: `soil` (all cells), `symmetry` (x = 0), `far` (x = W),
-    /// `bottom` (y = 0), `footing` (top, x <= b), `surface` (top, x >= b).
+    /// Groups: `soil` (the cells below the surface), `air` (above it, if
+    /// any), `symmetry` (x = 0), `far` (x = W), `bottom` (y = 0), `footing`
+    /// (surface, x <= b), `surface` (surface, x >= b).
     pub fn mesh(&self) -> Result<Mesh, String> {
         let nx = divisions(self.width, self.h, "width")?;
-        let ny = divisions(self.height, self.h, "height")?;
+        let ns = divisions(self.height, self.h, "height")?;
+        let na = if self.air > 0.0 {
+            divisions(self.air, self.h, "air")?
+        } else {
+            0
+        };
+        let ny = ns + na;
+        let top = self.height + na as f64 * self.h;
         let nf = divisions(self.footing, self.h, "footing half-width")?;
         if nf > nx {
             return Err(format!(
@@ -78,8 +91,11 @@ impl Block {
                 } else {
                     i as f64 * self.h
                 };
-                let y = if j == ny {
+                // the surface and the top exactly where asked
+                let y = if j == ns {
                     self.height
+                } else if j == ny {
+                    top
                 } else {
                     j as f64 * self.h
                 };
@@ -106,10 +122,18 @@ impl Block {
                 }
             }
         }
+        let per_row = raw.cells.len() / ny;
+        let soil_cells = (ns * per_row) as u32;
         raw.cell_sets.push(CellSet {
             name: "soil".into(),
-            cells: (0..raw.cells.len() as u32).collect(),
+            cells: (0..soil_cells).collect(),
         });
+        if na > 0 {
+            raw.cell_sets.push(CellSet {
+                name: "air".into(),
+                cells: (soil_cells..raw.cells.len() as u32).collect(),
+            });
+        }
         let edges = |name: &str, pts: Vec<u32>| {
             let edges: Vec<[u32; 2]> = pts.windows(2).map(|w| [w[0], w[1]]).collect();
             let mut nodes = pts;
@@ -124,8 +148,8 @@ impl Block {
             edges("symmetry", (0..=ny).map(|j| id(0, j)).collect()),
             edges("far", (0..=ny).map(|j| id(nx, j)).collect()),
             edges("bottom", (0..=nx).map(|i| id(i, 0)).collect()),
-            edges("footing", (0..=nf).map(|i| id(i, ny)).collect()),
-            edges("surface", (nf..=nx).map(|i| id(i, ny)).collect()),
+            edges("footing", (0..=nf).map(|i| id(i, ns)).collect()),
+            edges("surface", (nf..=nx).map(|i| id(i, ns)).collect()),
         ];
         raw.edge_sets.retain(|s| !s.edges.is_empty());
         Mesh::new(raw)
@@ -156,6 +180,27 @@ mod tests {
             assert_eq!(m.cell_set("soil").unwrap().cells.len(), m.n_cells());
             assert!(m.notes.is_empty(), "{:?}", m.notes);
         }
+    }
+
+    #[test]
+    fn air_above_the_surface_is_its_own_group() {
+        let m = Block {
+            air: 1.0,
+            ..Default::default()
+        }
+        .mesh()
+        .unwrap();
+        assert_eq!(m.cell_set("soil").unwrap().cells.len(), 100);
+        assert_eq!(m.cell_set("air").unwrap().cells.len(), 20);
+        assert!(
+            m.edge_set("footing")
+                .unwrap()
+                .nodes
+                .iter()
+                .all(|&n| m.nodes[n as usize][1] == 5.0)
+        );
+        assert_eq!(m.edge_set("symmetry").unwrap().nodes.len(), 13);
+        assert_eq!(m.bounding_box()[3], 6.0);
     }
 
     #[test]

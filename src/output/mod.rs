@@ -1,4 +1,7 @@
-//! What goes to disk: the mesh and the particles as VTU grids.
+//! What goes to disk: the mesh and the particles as VTU grids, and a run's
+//! output folder ([`run`]).
+
+pub mod run;
 
 use crate::mesh::{Mesh, NONE};
 use crate::particles::Particles;

@@ -1,0 +1,284 @@
+//! A run's output folder: `load_displacement.csv`, particle and grid frames
+//! with their PVD collections, and progress on the terminal. Every file is
+//! written whole (temporary name, then rename) so a killed run leaves valid
+//! output.
+
+use super::mesh_grid;
+use crate::solver::quasi_static::{Observer, StepRecord, View};
+use crate::vtk::{Array, Grid, Pvd, Values, write_atomic, write_vtu};
+use std::borrow::Cow;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Set by the signal handler; checked after every load step.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// What to write, from the case's `[output]`.
+#[derive(Clone, Debug)]
+pub struct Frames {
+    pub every: usize,
+    pub particles: bool,
+    pub grid: bool,
+    /// Empty for all fields.
+    pub fields: Vec<String>,
+}
+
+pub struct RunWriter {
+    pub dir: PathBuf,
+    pub frames: Frames,
+    /// Cohesion for q/c in the table; NaN when there is none.
+    pub cohesion: f64,
+    rows: String,
+    particles_pvd: Pvd,
+    grid_pvd: Pvd,
+    frame_count: usize,
+    last_framed: Option<usize>,
+    pub progress: bool,
+    started: Instant,
+    /// Load steps in the whole run, for the time estimate.
+    pub planned_steps: usize,
+    pub write_seconds: f64,
+}
+
+pub const CSV_HEADER: &str =
+    "load_step,pressure_kpa,q_over_c,settlement_m,converged,time_steps,force_error,energy_error\n";
+
+impl RunWriter {
+    pub fn new(
+        dir: &Path,
+        frames: Frames,
+        cohesion: f64,
+        progress: bool,
+        planned_steps: usize,
+    ) -> io::Result<Self> {
+        std::fs::create_dir_all(dir)?;
+        let probe = dir.join(".mpm-write-test");
+        std::fs::write(&probe, b"")?;
+        std::fs::remove_file(&probe)?;
+        Ok(RunWriter {
+            dir: dir.to_path_buf(),
+            frames,
+            cohesion,
+            rows: String::from(CSV_HEADER),
+            particles_pvd: Pvd::new(dir.join("particles.pvd")),
+            grid_pvd: Pvd::new(dir.join("grid.pvd")),
+            frame_count: 0,
+            last_framed: None,
+            progress,
+            started: Instant::now(),
+            planned_steps,
+            write_seconds: 0.0,
+        })
+    }
+
+    fn wants(&self, field: &str) -> bool {
+        self.frames.fields.is_empty() || self.frames.fields.iter().any(|f| f == field)
+    }
+
+    /// Write a frame of the current state, unless this load step has one.
+    pub fn frame(&mut self, view: &View, load_step: usize) -> io::Result<()> {
+        if self.last_framed == Some(load_step) || !(self.frames.particles || self.frames.grid) {
+            return Ok(());
+        }
+        let t = Instant::now();
+        let time = view.pressure / 1e3;
+        if self.frames.particles {
+            let name = format!("particles_{:04}.vtu", self.frame_count);
+            write_vtu(&self.dir.join(&name), &self.particle_grid(view, time))?;
+            self.particles_pvd.push(time, name)?;
+        }
+        if self.frames.grid {
+            let name = format!("grid_{:04}.vtu", self.frame_count);
+            write_vtu(&self.dir.join(&name), &grid_frame(view, time))?;
+            self.grid_pvd.push(time, name)?;
+        }
+        self.frame_count += 1;
+        self.last_framed = Some(load_step);
+        self.write_seconds += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn particle_grid<'a>(&self, v: &View<'a>, time: f64) -> Grid<'a> {
+        let p = v.p;
+        let mut g = Grid::points_as_vertices(&p.x);
+        g.time = Some(time);
+        let vec3 = |x: &[[f64; 2]]| {
+            x.iter()
+                .flat_map(|a| [a[0], a[1], 0.0])
+                .collect::<Vec<f64>>()
+        };
+        if self.wants("displacement") {
+            g.point_data
+                .push(Array::owned_f64("displacement", 3, vec3(v.u)));
+        }
+        if self.wants("velocity") {
+            g.point_data
+                .push(Array::owned_f64("velocity", 3, vec3(&p.velocity)));
+        }
+        if self.wants("stress") {
+            for (k, name) in ["stress_xx", "stress_yy", "stress_xy", "stress_zz"]
+                .iter()
+                .enumerate()
+            {
+                g.point_data.push(Array::owned_f64(
+                    *name,
+                    1,
+                    p.stress.iter().map(|s| s[k]).collect(),
+                ));
+            }
+        }
+        if self.wants("strain") {
+            for (k, name) in ["strain_xx", "strain_yy", "strain_xy"].iter().enumerate() {
+                g.point_data.push(Array::owned_f64(
+                    *name,
+                    1,
+                    p.strain.iter().map(|s| s[k]).collect(),
+                ));
+            }
+        }
+        if self.wants("eps_p") {
+            g.point_data.push(Array::scalars_f64("eps_p", &p.eps_p));
+        }
+        if self.wants("mean_stress") {
+            g.point_data.push(Array::owned_f64(
+                "mean_stress",
+                1,
+                p.stress
+                    .iter()
+                    .map(|s| (s[0] + s[1] + s[3]) / 3.0)
+                    .collect(),
+            ));
+        }
+        if self.wants("deviatoric_stress") {
+            g.point_data.push(Array::owned_f64(
+                "deviatoric_stress",
+                1,
+                p.stress.iter().map(deviatoric).collect(),
+            ));
+        }
+        if self.wants("volume") {
+            g.point_data.push(Array::scalars_f64("volume", &p.volume));
+        }
+        if self.wants("mass") {
+            g.point_data.push(Array::scalars_f64("mass", &p.mass));
+        }
+        if self.wants("cell") {
+            g.point_data
+                .push(Array::new("cell", 1, Values::U32(Cow::Borrowed(&p.cell))));
+        }
+        if self.wants("material") {
+            g.point_data.push(Array::new(
+                "material",
+                1,
+                Values::I32(Cow::Owned(p.material.iter().map(|&m| m as i32).collect())),
+            ));
+        }
+        g
+    }
+
+    fn write_csv(&self) -> io::Result<()> {
+        write_atomic(&self.dir.join("load_displacement.csv"), |w| {
+            w.write_all(self.rows.as_bytes())
+        })
+    }
+
+    fn show_progress(&self, r: &StepRecord) {
+        if !self.progress {
+            return;
+        }
+        let done = r.load_step.max(1);
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let left = elapsed / done as f64 * self.planned_steps.saturating_sub(done) as f64;
+        let line = format!(
+            "load step {:>4}/{}  q = {:>7.1} kPa  q/c = {:>6.3}  settlement {:>8.4} m  {:>6} steps{}  {:>6.1} s, at most {:.0} s left",
+            r.load_step,
+            self.planned_steps,
+            r.pressure / 1e3,
+            r.pressure / self.cohesion,
+            r.settlement,
+            r.time_steps,
+            if r.converged { "" } else { " (not converged)" },
+            elapsed,
+            left
+        );
+        let mut e = io::stderr();
+        if io::IsTerminal::is_terminal(&e) {
+            let _ = write!(e, "\r{line}\x1b[K");
+        } else if r.load_step % 10 == 0 || !r.converged {
+            let _ = writeln!(e, "{line}");
+        }
+    }
+
+    /// End the progress line.
+    pub fn finish_progress(&self) {
+        if self.progress && io::IsTerminal::is_terminal(&io::stderr()) {
+            eprintln!();
+        }
+    }
+}
+
+/// sqrt(3 J2) over the three principal directions (von Mises q).
+pub fn deviatoric(s: &[f64; 4]) -> f64 {
+    let p = (s[0] + s[1] + s[3]) / 3.0;
+    let (dx, dy, dz) = (s[0] - p, s[1] - p, s[3] - p);
+    (1.5 * (dx * dx + dy * dy + dz * dz + 2.0 * s[2] * s[2])).sqrt()
+}
+
+/// The grid: nodal mass, velocity, out-of-balance force and the active flag.
+fn grid_frame<'a>(v: &View<'a>, time: f64) -> Grid<'a> {
+    let g = v.grid;
+    let mut grid = mesh_grid(v.mesh);
+    grid.time = Some(time);
+    grid.point_data.retain(|a| a.name == "gmsh_tag");
+    let vec3 = |x: &[[f64; 2]]| {
+        x.iter()
+            .flat_map(|a| [a[0], a[1], 0.0])
+            .collect::<Vec<f64>>()
+    };
+    let force: Vec<[f64; 2]> = g
+        .f_ext
+        .iter()
+        .zip(&g.f_int)
+        .map(|(e, i)| [e[0] - i[0], e[1] - i[1]])
+        .collect();
+    grid.point_data.push(Array::scalars_f64("mass", &g.mass));
+    grid.point_data
+        .push(Array::owned_f64("velocity", 3, vec3(&g.velocity)));
+    grid.point_data
+        .push(Array::owned_f64("force", 3, vec3(&force)));
+    grid.point_data.push(Array::new(
+        "active",
+        1,
+        Values::U8(Cow::Owned(g.is_active.iter().map(|&a| a as u8).collect())),
+    ));
+    grid
+}
+
+impl Observer for RunWriter {
+    fn load_step(&mut self, view: &View, r: &StepRecord) -> io::Result<()> {
+        self.rows.push_str(&format!(
+            "{},{},{},{},{},{},{:e},{:e}\n",
+            r.load_step,
+            r.pressure / 1e3,
+            r.pressure / self.cohesion,
+            r.settlement,
+            if r.converged { "yes" } else { "no" },
+            r.time_steps,
+            r.force_error,
+            r.energy_error
+        ));
+        self.write_csv()?;
+        let every = self.frames.every;
+        if r.load_step == 0 || (every > 0 && r.load_step % every == 0) {
+            self.frame(view, r.load_step)?;
+        }
+        self.show_progress(r);
+        Ok(())
+    }
+
+    fn interrupted(&self) -> bool {
+        INTERRUPTED.load(Ordering::Relaxed)
+    }
+}

@@ -1,0 +1,418 @@
+//! The explicit MPM solver: setup here, the time step in [`step`], the
+//! quasi-static load stepping in [`quasi_static`].
+
+pub mod evs;
+pub mod locate;
+pub mod quasi_static;
+pub mod step;
+
+use crate::case::{Case, InitialStress, LoadOn, Mode};
+use crate::material::Material;
+use crate::mesh::{Mesh, NONE};
+use crate::particles::Particles;
+use std::fmt;
+
+/// Why a run stopped early with an error, with where it happened.
+#[derive(Debug, Clone)]
+pub enum SolveError {
+    /// A particle moved outside the mesh.
+    LeftMesh {
+        particle: usize,
+        x: [f64; 2],
+        step: u64,
+    },
+    /// NaN, infinity or a velocity past physical sense.
+    Blowup { step: u64, what: String },
+}
+
+impl fmt::Display for SolveError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SolveError::LeftMesh { particle, x, step } => write!(
+                f,
+                "particle {particle} left the mesh at ({:.6}, {:.6}) in time step {step}: enlarge the mesh where the soil goes",
+                x[0], x[1]
+            ),
+            SolveError::Blowup { step, what } => {
+                write!(f, "numerical blow-up in time step {step}: {what}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SolveError {}
+
+/// The nodal arrays of the background grid (structure of arrays).
+#[derive(Clone, Debug, Default)]
+pub struct Grid {
+    pub mass: Vec<f64>,
+    pub momentum: Vec<[f64; 2]>,
+    pub f_int: Vec<[f64; 2]>,
+    pub f_ext: Vec<[f64; 2]>,
+    pub acc: Vec<[f64; 2]>,
+    pub velocity: Vec<[f64; 2]>,
+    /// Displacement increment of the current step.
+    pub du: Vec<[f64; 2]>,
+    /// Per node and direction: 1.0 where free, 0.0 where fixed.
+    pub free: Vec<[f64; 2]>,
+    /// Nodal load per unit pressure (loads on nodes, fixed in space).
+    pub nodal_load: Vec<[f64; 2]>,
+    /// Nodes of cells holding particles.
+    pub active: Vec<u32>,
+    pub is_active: Vec<bool>,
+}
+
+/// Options the time step reads.
+#[derive(Clone, Debug)]
+pub struct StepOptions {
+    pub mode: Mode,
+    pub evs: bool,
+    pub damping: f64,
+    pub dt: f64,
+    pub gravity: [f64; 2],
+}
+
+/// Cached shape functions of each particle in its cell.
+#[derive(Clone, Debug, Default)]
+pub struct ShapeCache {
+    pub n: Vec<[f64; 4]>,
+    pub grad: Vec<[[f64; 2]; 4]>,
+    /// The cell's nodes; a triangle in a mixed mesh repeats its first node
+    /// with weight zero.
+    pub nodes: Vec<[u32; 4]>,
+}
+
+/// The solver state. `K` is the number of nodes per cell the hot loops run
+/// over (3 for triangle meshes, 4 for quad and mixed meshes), `M` the
+/// material model.
+pub struct Solver<M: Material, const K: usize> {
+    pub mesh: Mesh,
+    pub p: Particles,
+    /// Total displacement of each particle (the settlement comes from it).
+    pub u: Vec<[f64; 2]>,
+    pub shape: ShapeCache,
+    pub grid: Grid,
+    pub materials: Vec<M>,
+    pub opts: StepOptions,
+    /// Particles carrying a traction force, and the force per unit pressure.
+    pub loaded: Vec<(u32, [f64; 2])>,
+    pub pressure: f64,
+    /// Strain increment and spin of the current step, per particle.
+    pub de: Vec<[f64; 3]>,
+    pub spin: Vec<f64>,
+    pub evs: evs::Evs,
+    /// Cells holding particles.
+    pub active_cells: Vec<u32>,
+    /// Time steps taken.
+    pub steps: u64,
+    /// Work of the external forces since the stage began.
+    pub w_ext: f64,
+    /// The last step's residuals: |F_ext - F_int|, |F_ext| over free dofs,
+    /// and the kinetic energy.
+    pub residual: f64,
+    pub f_ext_norm: f64,
+    pub e_kin: f64,
+    /// The monitored particle.
+    pub monitor: usize,
+}
+
+/// The smallest cell height over the cells that hold material.
+pub fn critical_time_step<M: Material>(
+    mesh: &Mesh,
+    p: &Particles,
+    materials: &[M],
+    courant: f64,
+) -> f64 {
+    let mut h = f64::INFINITY;
+    let mut seen = vec![false; mesh.n_cells()];
+    for &c in &p.cell {
+        if !seen[c as usize] {
+            seen[c as usize] = true;
+            h = h.min(mesh.heights[c as usize]);
+        }
+    }
+    // c_d = sqrt(E_oed / rho): the fastest wave in any material (Eq. 13).
+    let mut cd: f64 = 0.0;
+    for (i, m) in materials.iter().enumerate() {
+        let rho = p
+            .material
+            .iter()
+            .zip(&p.mass)
+            .zip(&p.volume)
+            .find(|((mat, _), _)| **mat as usize == i)
+            .map(|((_, m), v)| m / v);
+        if let Some(rho) = rho {
+            cd = cd.max((m.elastic().oedometric() / rho).sqrt());
+        }
+    }
+    courant * h / cd
+}
+
+impl<M: Material, const K: usize> Solver<M, K> {
+    /// Build the solver for seeded particles. `density` and `materials` come
+    /// from the case; fixities and loads are resolved against the mesh groups
+    /// (checked by the caller).
+    pub fn new(mesh: Mesh, p: Particles, materials: Vec<M>, case: &Case) -> Result<Self, String> {
+        let n_nodes = mesh.n_nodes();
+        let n_p = p.len();
+        if n_p == 0 {
+            return Err("no particles: no cell belongs to a material group".into());
+        }
+        let mut grid = Grid {
+            mass: vec![0.0; n_nodes],
+            momentum: vec![[0.0; 2]; n_nodes],
+            f_int: vec![[0.0; 2]; n_nodes],
+            f_ext: vec![[0.0; 2]; n_nodes],
+            acc: vec![[0.0; 2]; n_nodes],
+            velocity: vec![[0.0; 2]; n_nodes],
+            du: vec![[0.0; 2]; n_nodes],
+            free: vec![[1.0; 2]; n_nodes],
+            nodal_load: vec![[0.0; 2]; n_nodes],
+            active: Vec::new(),
+            is_active: vec![false; n_nodes],
+        };
+        for f in &case.fixities {
+            let nodes = mesh
+                .group_nodes(&f.group)
+                .ok_or(format!("fixities: no group {:?} in the mesh", f.group))?;
+            for n in nodes {
+                if f.x {
+                    grid.free[n as usize][0] = 0.0;
+                }
+                if f.y {
+                    grid.free[n as usize][1] = 0.0;
+                }
+            }
+        }
+        let dt = critical_time_step(&mesh, &p, &materials, case.solver.courant);
+        let gravity = if case.gravity.enabled {
+            [0.0, -case.gravity.g]
+        } else {
+            [0.0, 0.0]
+        };
+        let monitor = (0..n_p)
+            .min_by(|&a, &b| {
+                let d = |i: usize| {
+                    let x = p.x[i];
+                    (x[0] - case.monitor.point[0]).hypot(x[1] - case.monitor.point[1])
+                };
+                d(a).total_cmp(&d(b))
+            })
+            .expect("particles exist");
+        let n_cells = mesh.n_cells();
+        let mut s = Solver {
+            u: vec![[0.0; 2]; n_p],
+            shape: ShapeCache {
+                n: vec![[0.0; 4]; n_p],
+                grad: vec![[[0.0; 2]; 4]; n_p],
+                nodes: vec![[0; 4]; n_p],
+            },
+            grid,
+            materials,
+            opts: StepOptions {
+                mode: case.solver.mode,
+                evs: case.solver.evs,
+                damping: case.solver.damping,
+                dt,
+                gravity,
+            },
+            loaded: Vec::new(),
+            pressure: 0.0,
+            de: vec![[0.0; 3]; n_p],
+            spin: vec![0.0; n_p],
+            evs: evs::Evs::new(
+                if case.solver.evs { n_cells } else { 0 },
+                if case.solver.evs { n_nodes } else { 0 },
+            ),
+            active_cells: Vec::new(),
+            steps: 0,
+            w_ext: 0.0,
+            residual: 0.0,
+            f_ext_norm: 0.0,
+            e_kin: 0.0,
+            monitor,
+            mesh,
+            p,
+        };
+        for i in 0..n_p {
+            s.refresh_shape(i);
+        }
+        s.refresh_active();
+        if let Some(load) = &case.load {
+            s.setup_load(&load.group, load.on)?;
+        }
+        if case.gravity.enabled && case.gravity.initial_stress == InitialStress::K0 {
+            s.geostatic_stress(case.gravity.g);
+        }
+        Ok(s)
+    }
+
+    /// Recompute particle `i`'s shape functions in its cell.
+    #[inline]
+    pub fn refresh_shape(&mut self, i: usize) {
+        let c = self.p.cell[i] as usize;
+        let (n, g) = locate::shape_at(&self.mesh, c, self.p.xi[i]);
+        let conn = self.mesh.cells[c];
+        let mut nodes = [conn[0]; 4];
+        for a in 0..self.mesh.kinds[c].nodes() {
+            nodes[a] = conn[a];
+        }
+        self.shape.n[i] = n;
+        self.shape.grad[i] = g;
+        self.shape.nodes[i] = nodes;
+    }
+
+    /// Rebuild the lists of active cells and nodes after particles moved.
+    pub fn refresh_active(&mut self) {
+        for &n in &self.grid.active {
+            self.grid.is_active[n as usize] = false;
+            let n = n as usize;
+            self.grid.mass[n] = 0.0;
+            self.grid.momentum[n] = [0.0; 2];
+            self.grid.f_int[n] = [0.0; 2];
+            self.grid.f_ext[n] = [0.0; 2];
+            self.grid.velocity[n] = [0.0; 2];
+            self.grid.acc[n] = [0.0; 2];
+            self.grid.du[n] = [0.0; 2];
+        }
+        self.grid.active.clear();
+        self.active_cells.clear();
+        let mut last = NONE;
+        let mut cell_seen = std::mem::take(&mut self.evs.cell_seen);
+        cell_seen.resize(self.mesh.n_cells(), false);
+        for &c in &self.p.cell {
+            if c != last && !cell_seen[c as usize] {
+                cell_seen[c as usize] = true;
+                self.active_cells.push(c);
+                let k = self.mesh.kinds[c as usize].nodes();
+                for &n in &self.mesh.cells[c as usize][..k] {
+                    if !self.grid.is_active[n as usize] {
+                        self.grid.is_active[n as usize] = true;
+                        self.grid.active.push(n);
+                    }
+                }
+            }
+            last = c;
+        }
+        for &c in &self.active_cells {
+            cell_seen[c as usize] = false;
+        }
+        self.evs.cell_seen = cell_seen;
+        self.grid.active.sort_unstable();
+        self.active_cells.sort_unstable();
+    }
+
+    /// Traction on the particles nearest each loaded edge, or consistent
+    /// forces on its nodes; both per unit pressure, into the soil.
+    fn setup_load(&mut self, group: &str, on: LoadOn) -> Result<(), String> {
+        let set = self
+            .mesh
+            .edge_set(group)
+            .ok_or(format!("load: {group:?} is not a 1D group of the mesh"))?
+            .clone();
+        // Particles per cell, for the nearest-row search.
+        let mut by_cell: Vec<Vec<u32>> = vec![Vec::new(); self.mesh.n_cells()];
+        for (i, &c) in self.p.cell.iter().enumerate() {
+            by_cell[c as usize].push(i as u32);
+        }
+        let mut force = vec![[0.0f64; 2]; self.p.len()];
+        for &[a, b] in &set.edges {
+            let cell = self
+                .mesh
+                .node_cells
+                .row(a as usize)
+                .iter()
+                .copied()
+                .find(|&c| {
+                    let k = self.mesh.kinds[c as usize].nodes();
+                    self.mesh.cells[c as usize][..k].contains(&b) && !by_cell[c as usize].is_empty()
+                })
+                .ok_or(format!(
+                    "load: edge {a}-{b} of {group:?} is not an edge of a cell holding material"
+                ))?;
+            let c = cell as usize;
+            let k = self.mesh.kinds[c].nodes();
+            let conn = &self.mesh.cells[c][..k];
+            // Orient the edge as the counter-clockwise cell does: its left is inside.
+            let ia = conn
+                .iter()
+                .position(|&n| n == a)
+                .expect("edge node in cell");
+            let (a, b) = if conn[(ia + 1) % k] == b {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            let (pa, pb) = (self.mesh.nodes[a as usize], self.mesh.nodes[b as usize]);
+            let (ex, ey) = (pb[0] - pa[0], pb[1] - pa[1]);
+            let len = ex.hypot(ey);
+            let inward = [-ey / len, ex / len];
+            match on {
+                LoadOn::Nodes => {
+                    for n in [a, b] {
+                        self.grid.nodal_load[n as usize][0] += 0.5 * len * inward[0];
+                        self.grid.nodal_load[n as usize][1] += 0.5 * len * inward[1];
+                    }
+                }
+                LoadOn::Particles => {
+                    let dist = |i: u32| {
+                        let x = self.p.x[i as usize];
+                        (x[0] - pa[0]) * inward[0] + (x[1] - pa[1]) * inward[1]
+                    };
+                    let ps = &by_cell[c];
+                    let dmin = ps.iter().map(|&i| dist(i)).fold(f64::INFINITY, f64::min);
+                    let row: Vec<u32> = ps
+                        .iter()
+                        .copied()
+                        .filter(|&i| dist(i) <= dmin + 1e-6 * len)
+                        .collect();
+                    let share = len / row.len() as f64;
+                    for i in row {
+                        force[i as usize][0] += share * inward[0];
+                        force[i as usize][1] += share * inward[1];
+                    }
+                }
+            }
+        }
+        self.loaded = force
+            .into_iter()
+            .enumerate()
+            .filter(|(_, f)| f[0] != 0.0 || f[1] != 0.0)
+            .map(|(i, f)| (i as u32, f))
+            .collect();
+        Ok(())
+    }
+
+    /// The geostatic stress under a horizontal surface at the top of the
+    /// material, K0 = nu / (1 - nu).
+    fn geostatic_stress(&mut self, g: f64) {
+        let mut top = f64::NEG_INFINITY;
+        for c in &self.active_cells {
+            let k = self.mesh.kinds[*c as usize].nodes();
+            for &n in &self.mesh.cells[*c as usize][..k] {
+                top = top.max(self.mesh.nodes[n as usize][1]);
+            }
+        }
+        for i in 0..self.p.len() {
+            let m = &self.materials[self.p.material[i] as usize];
+            let nu = m.elastic().nu;
+            let rho = self.p.mass[i] / self.p.volume[i];
+            let syy = -rho * g * (top - self.p.x[i][1]);
+            let k0 = nu / (1.0 - nu);
+            self.p.stress[i] = [k0 * syy, syy, 0.0, k0 * syy];
+        }
+    }
+
+    /// Settlement of the monitored particle (downward positive).
+    pub fn settlement(&self) -> f64 {
+        -self.u[self.monitor][1]
+    }
+
+    /// Start a new stage: displacements and external work from zero.
+    pub fn reset_stage(&mut self) {
+        for u in &mut self.u {
+            *u = [0.0; 2];
+        }
+        self.w_ext = 0.0;
+    }
+}
