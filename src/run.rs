@@ -343,7 +343,7 @@ fn summarize<M: Material, const K: usize>(
         qu_tangent_kpa: tangent.map(|q| q / 1e3),
         qu_convergence_kpa: convergence.map(|q| q / 1e3),
         qu_convergence_over_c: over_c(convergence),
-        settlement_m: s.settlement(),
+        settlement_m: records.last().map_or(0.0, |r| r.settlement),
         load_steps: records.iter().filter(|r| r.load_step > 0).count(),
         time_steps: s.steps,
         wall_seconds: wall,

@@ -110,14 +110,10 @@ impl Block {
                 match self.cells {
                     CellKind::Quad4 => raw.cells.push((CellKind::Quad4, tag, [a, b, c, d])),
                     CellKind::Tri3 => {
-                        // Alternate the diagonal so the mesh has no preferred direction.
-                        if (i + j) % 2 == 0 {
-                            raw.cells.push((CellKind::Tri3, tag, [a, b, c, NONE]));
-                            raw.cells.push((CellKind::Tri3, tag + 1, [a, c, d, NONE]));
-                        } else {
-                            raw.cells.push((CellKind::Tri3, tag, [a, b, d, NONE]));
-                            raw.cells.push((CellKind::Tri3, tag + 1, [b, c, d, NONE]));
-                        }
+                        // Every diagonal the same way, as a regular mesh of
+                        // Anura3D-style codes: the mesh that locks without EVS.
+                        raw.cells.push((CellKind::Tri3, tag, [a, b, c, NONE]));
+                        raw.cells.push((CellKind::Tri3, tag + 1, [a, c, d, NONE]));
                     }
                 }
             }
