@@ -62,6 +62,22 @@ pub struct Grid {
     pub is_active: Vec<bool>,
 }
 
+/// A particle carrying part of a surface pressure. The force acts at the
+/// point of the boundary the particle stands for (its position plus its
+/// offset to the loaded edge), so the load stays on the surface as in FEM,
+/// and moves with the particle.
+#[derive(Clone, Debug)]
+pub struct LoadPoint {
+    pub particle: u32,
+    /// Force per unit pressure, N/m per Pa.
+    pub force: [f64; 2],
+    pub offset: [f64; 2],
+    /// Cell, shape functions and nodes at the surface point.
+    pub cell: u32,
+    pub n: [f64; 4],
+    pub nodes: [u32; 4],
+}
+
 /// Options the time step reads.
 #[derive(Clone, Debug)]
 pub struct StepOptions {
@@ -94,8 +110,8 @@ pub struct Solver<M: Material, const K: usize> {
     pub grid: Grid,
     pub materials: Vec<M>,
     pub opts: StepOptions,
-    /// Particles carrying a traction force, and the force per unit pressure.
-    pub loaded: Vec<(u32, [f64; 2])>,
+    /// Particles carrying a traction force.
+    pub loaded: Vec<LoadPoint>,
     pub pressure: f64,
     /// Strain increment and spin of the current step, per particle.
     pub de: Vec<[f64; 3]>,
@@ -316,6 +332,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
             by_cell[c as usize].push(i as u32);
         }
         let mut force = vec![[0.0f64; 2]; self.p.len()];
+        let mut offset = vec![[0.0f64; 2]; self.p.len()];
         for &[a, b] in &set.edges {
             let cell = self
                 .mesh
@@ -368,8 +385,13 @@ impl<M: Material, const K: usize> Solver<M, K> {
                         .collect();
                     let share = len / row.len() as f64;
                     for i in row {
-                        force[i as usize][0] += share * inward[0];
-                        force[i as usize][1] += share * inward[1];
+                        let i = i as usize;
+                        if force[i] == [0.0; 2] {
+                            let d = dist(i as u32);
+                            offset[i] = [-d * inward[0], -d * inward[1]];
+                        }
+                        force[i][0] += share * inward[0];
+                        force[i][1] += share * inward[1];
                     }
                 }
             }
@@ -378,8 +400,48 @@ impl<M: Material, const K: usize> Solver<M, K> {
             .into_iter()
             .enumerate()
             .filter(|(_, f)| f[0] != 0.0 || f[1] != 0.0)
-            .map(|(i, f)| (i as u32, f))
+            .map(|(i, f)| LoadPoint {
+                particle: i as u32,
+                force: f,
+                offset: offset[i],
+                cell: self.p.cell[i],
+                n: [0.0; 4],
+                nodes: [0; 4],
+            })
             .collect();
+        self.refresh_load_points().map_err(|e| e.to_string())
+    }
+
+    /// Find each load point's cell and shape functions at its surface point.
+    pub fn refresh_load_points(&mut self) -> Result<(), SolveError> {
+        for lp in &mut self.loaded {
+            let i = lp.particle as usize;
+            let x = [self.p.x[i][0] + lp.offset[0], self.p.x[i][1] + lp.offset[1]];
+            // the surface point is on the particle's cell's edge, or near it
+            let (mut c, mut xi) =
+                locate::find_cell(&self.mesh, self.p.cell[i], x).ok_or(SolveError::LeftMesh {
+                    particle: i,
+                    x,
+                    step: self.steps,
+                })?;
+            let k = self.mesh.kinds[c as usize].nodes();
+            if self.mesh.cells[c as usize][..k]
+                .iter()
+                .any(|&n| !self.grid.is_active[n as usize])
+            {
+                // The surface point drifted into an empty cell: load the particle itself.
+                c = self.p.cell[i];
+                xi = self.p.xi[i];
+            }
+            let (n, _) = locate::shape_at(&self.mesh, c as usize, xi);
+            let conn = self.mesh.cells[c as usize];
+            let mut nodes = [conn[0]; 4];
+            nodes[..self.mesh.kinds[c as usize].nodes()]
+                .copy_from_slice(&conn[..self.mesh.kinds[c as usize].nodes()]);
+            lp.cell = c;
+            lp.n = n;
+            lp.nodes = nodes;
+        }
         Ok(())
     }
 

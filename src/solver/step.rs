@@ -73,12 +73,11 @@ impl<M: Material, const K: usize> Solver<M, K> {
             }
         }
         let q = self.pressure;
-        for &(i, t) in &self.loaded {
-            let i = i as usize;
+        for lp in &self.loaded {
             for a in 0..K {
-                let j = sh.nodes[i][a] as usize;
-                g.f_ext[j][0] += sh.n[i][a] * q * t[0];
-                g.f_ext[j][1] += sh.n[i][a] * q * t[1];
+                let j = lp.nodes[a] as usize;
+                g.f_ext[j][0] += lp.n[a] * q * lp.force[0];
+                g.f_ext[j][1] += lp.n[a] * q * lp.force[1];
             }
         }
         if q != 0.0 {
@@ -291,6 +290,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
             if moved_cell {
                 self.refresh_active();
             }
+            self.refresh_load_points()?;
         }
         Ok(())
     }
