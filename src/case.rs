@@ -268,11 +268,11 @@ impl Case {
         let text = std::fs::read_to_string(file)
             .map_err(|e| InputError::new(file, format!("cannot read: {e}")))?;
         let mut case = Case::parse(file, &text, overrides)?;
-        if let Some(f) = &case.mesh.file {
-            if f.is_relative() {
-                let dir = file.parent().unwrap_or(Path::new("."));
-                case.mesh.file = Some(dir.join(f));
-            }
+        if let Some(f) = &case.mesh.file
+            && f.is_relative()
+        {
+            let dir = file.parent().unwrap_or(Path::new("."));
+            case.mesh.file = Some(dir.join(f));
         }
         Ok(case)
     }
@@ -423,15 +423,15 @@ impl Case {
                 format!("g = {} must be positive", self.gravity.g),
             );
         }
-        if let Some(m) = self.stop.max_settlement {
-            if !(m > 0.0) {
-                return bad(
-                    "stop",
-                    0,
-                    "max_settlement",
-                    format!("max_settlement = {m} must be positive"),
-                );
-            }
+        if let Some(m) = self.stop.max_settlement
+            && !(m > 0.0)
+        {
+            return bad(
+                "stop",
+                0,
+                "max_settlement",
+                format!("max_settlement = {m} must be positive"),
+            );
         }
         for f in &self.output.fields {
             if !PARTICLE_FIELDS.contains(&f.as_str()) {
@@ -460,8 +460,23 @@ impl Case {
 
 fn toml_error(file: &Path, text: &str, e: &toml::de::Error) -> InputError {
     let place = e.span().map(|s| {
-        let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
-        format!("line {line}")
+        let start = s.start.min(text.len());
+        let line = text[..start].matches('\n').count() + 1;
+        // Name the key too: the `key =` on that line, in its [section].
+        let src = text.lines().nth(line - 1).unwrap_or("");
+        let section = text[..start]
+            .lines()
+            .rev()
+            .map(str::trim)
+            .find(|l| l.starts_with('['))
+            .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+        match (src.split_once('='), section) {
+            (Some((k, _)), Some(sec)) if !src.trim_start().starts_with('[') => {
+                format!("line {line}: {sec}.{}", k.trim())
+            }
+            (Some((k, _)), None) => format!("line {line}: {}", k.trim()),
+            _ => format!("line {line}"),
+        }
     });
     InputError {
         file: file.to_path_buf(),
@@ -484,12 +499,12 @@ fn line_of(text: &str, section: &str, index: usize, key: &str) -> Option<usize> 
             current = name;
             continue;
         }
-        if current == section && count == index as i64 {
-            if let Some((k, _)) = t.split_once('=') {
-                if k.trim() == key {
-                    return Some(i + 1);
-                }
-            }
+        if current == section
+            && count == index as i64
+            && let Some((k, _)) = t.split_once('=')
+            && k.trim() == key
+        {
+            return Some(i + 1);
         }
     }
     None

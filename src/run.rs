@@ -7,6 +7,7 @@ use crate::error::InputError;
 use crate::material::{Elastic, Material, Model, Tresca};
 use crate::mesh::{CellKind, Mesh, gmsh};
 use crate::output::run::{Frames, RunWriter};
+use crate::particles::Particles;
 use crate::seed;
 use crate::solver::Solver;
 use crate::solver::quasi_static::{Loading, StepRecord, Stop, Ultimate, ultimate};
@@ -123,10 +124,11 @@ pub fn case_mesh(case: &Case, case_file: &Path) -> Result<Mesh, InputError> {
     }
 }
 
-/// Run a case to its end, writing into `opts.out`.
-pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, RunError> {
+/// The mesh, the seeded particles and the materials of a case, with every
+/// group the case names checked against the mesh.
+pub fn setup(case: &Case, case_file: &Path) -> Result<(Mesh, Particles, Vec<Model>), InputError> {
     let mesh = case_mesh(case, case_file)?;
-    let bad = |place: &str, what: String| RunError::Input(InputError::at(case_file, place, what));
+    let bad = |place: &str, what: String| InputError::at(case_file, place, what);
     let groups: Vec<String> = mesh
         .group_names()
         .iter()
@@ -166,13 +168,13 @@ pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, 
             ));
         }
     }
-    if let Some(l) = &case.load {
-        if mesh.edge_set(&l.group).is_none() {
-            return Err(bad(
-                "load.group",
-                format!("no 1D group {:?} in the mesh; it has {}", l.group, known()),
-            ));
-        }
+    if let Some(l) = &case.load
+        && mesh.edge_set(&l.group).is_none()
+    {
+        return Err(bad(
+            "load.group",
+            format!("no 1D group {:?} in the mesh; it has {}", l.group, known()),
+        ));
     }
     let particles = seed::seed(
         &mesh,
@@ -196,6 +198,12 @@ pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, 
             }
         })
         .collect();
+    Ok((mesh, particles, models))
+}
+
+/// Run a case to its end, writing into `opts.out`.
+pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, RunError> {
+    let (mesh, particles, models) = setup(case, case_file)?;
     let k4 = mesh.uniform_kind() != Some(CellKind::Tri3);
     let all_elastic = models.iter().all(|m| matches!(m, Model::Elastic(_)));
     let all_tresca = models.iter().all(|m| matches!(m, Model::Tresca(_)));
@@ -230,7 +238,7 @@ pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, 
 
 fn go<M: Material, const K: usize>(
     mesh: Mesh,
-    particles: crate::particles::Particles,
+    particles: Particles,
     materials: Vec<M>,
     case: &Case,
     case_file: &Path,

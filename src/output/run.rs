@@ -206,7 +206,7 @@ impl RunWriter {
         let mut e = io::stderr();
         if io::IsTerminal::is_terminal(&e) {
             let _ = write!(e, "\r{line}\x1b[K");
-        } else if r.load_step % 10 == 0 || !r.converged {
+        } else if r.load_step.is_multiple_of(10) || !r.converged {
             let _ = writeln!(e, "{line}");
         }
     }
@@ -271,7 +271,7 @@ impl Observer for RunWriter {
         ));
         self.write_csv()?;
         let every = self.frames.every;
-        if r.load_step == 0 || (every > 0 && r.load_step % every == 0) {
+        if r.load_step == 0 || (every > 0 && r.load_step.is_multiple_of(every)) {
             self.frame(view, r.load_step)?;
         }
         self.show_progress(r);

@@ -270,9 +270,8 @@ impl<M: Material, const K: usize> Solver<M, K> {
         let (n, g) = locate::shape_at(&self.mesh, c, self.p.xi[i]);
         let conn = self.mesh.cells[c];
         let mut nodes = [conn[0]; 4];
-        for a in 0..self.mesh.kinds[c].nodes() {
-            nodes[a] = conn[a];
-        }
+        let k = self.mesh.kinds[c].nodes();
+        nodes[..k].copy_from_slice(&conn[..k]);
         self.shape.n[i] = n;
         self.shape.grad[i] = g;
         self.shape.nodes[i] = nodes;

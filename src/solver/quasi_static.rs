@@ -171,10 +171,10 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     },
                 ));
             }
-            if let Some(limit) = l.max_settlement {
-                if settlement > limit {
-                    return Ok((records, Stop::Settlement { limit }));
-                }
+            if let Some(limit) = l.max_settlement
+                && settlement > limit
+            {
+                return Ok((records, Stop::Settlement { limit }));
             }
             if obs.interrupted() {
                 return Ok((records, Stop::Interrupted));
@@ -214,7 +214,7 @@ pub fn ultimate(records: &[StepRecord]) -> Ultimate {
             .iter()
             .filter(|r| r.converged)
             .map(|r| r.pressure)
-            .last(),
+            .next_back(),
         ..Default::default()
     };
     let (mut q0, mut s0) = (0.0, 0.0);

@@ -1,0 +1,192 @@
+//! The `mpm` command as a user meets it: exit codes and one-line messages.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn mpm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mpm"))
+        .args(args)
+        .output()
+        .expect("mpm runs")
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mpm-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A failing command: exit code 1, one line on stderr holding `want`.
+fn fails_with(out: &Output, want: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "stderr: {err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for w in want {
+        assert!(err.contains(w), "{w:?} not in: {err}");
+    }
+}
+
+#[test]
+fn mesh_reports_counts_as_json() {
+    let f = root().join("meshes/footing-quad-0.5.msh");
+    let out = mpm(&["mesh", f.to_str().unwrap(), "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["cells"], 100);
+    assert_eq!(v["quad4"], 100);
+    assert_eq!(v["nodes"], 121);
+    assert_eq!(v["fit"], true);
+    let names: Vec<&str> = v["groups"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["name"].as_str().unwrap())
+        .collect();
+    for g in ["soil", "symmetry", "far", "bottom", "footing", "surface"] {
+        assert!(names.contains(&g), "{g} in {names:?}");
+    }
+}
+
+#[test]
+fn bad_meshes_and_missing_files_fail_cleanly() {
+    let d = tmp("bad");
+    let missing = d.join("nope.msh");
+    fails_with(
+        &mpm(&["mesh", missing.to_str().unwrap()]),
+        &["nope.msh", "cannot read"],
+    );
+    let garbage = d.join("garbage.msh");
+    std::fs::write(
+        &garbage,
+        "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 2 1 2\nxx\n",
+    )
+    .unwrap();
+    fails_with(
+        &mpm(&["mesh", garbage.to_str().unwrap()]),
+        &["garbage.msh", "line"],
+    );
+    let tri6 = root().join("tests/fixtures/tri6-41.msh");
+    fails_with(
+        &mpm(&["seed", tri6.to_str().unwrap()]),
+        &["tri6-41.msh", "supported 2D cells"],
+    );
+}
+
+#[test]
+fn seed_refuses_unsupported_counts_and_lists_the_supported() {
+    let f = root().join("meshes/footing-tri-0.5.msh");
+    fails_with(
+        &mpm(&["seed", f.to_str().unwrap(), "--ppc", "5"]),
+        &["5 particles per cell", "supported", "16"],
+    );
+    let help = String::from_utf8_lossy(&mpm(&["seed", "--help"]).stdout).to_string();
+    assert!(help.contains(mpm::seed::SUPPORTED), "{help}");
+}
+
+#[test]
+fn bad_case_files_name_the_file_the_line_and_the_key() {
+    let d = tmp("case");
+    let write = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let base = mpm::case::DEFAULT_CASE;
+    let p = write("nu.toml", &base.replace("nu = 0.495", "nu = 0.5"));
+    fails_with(
+        &mpm(&["run", p.to_str().unwrap()]),
+        &["nu.toml", "line 23", "materials.nu"],
+    );
+    let p = write(
+        "key.toml",
+        &base.replace("[solver]", "[solver]\ncourant_number = 0.5"),
+    );
+    fails_with(
+        &mpm(&["run", p.to_str().unwrap()]),
+        &["key.toml", "line", "courant_number"],
+    );
+    let p = write(
+        "type.toml",
+        &base.replace("per_cell = 4", "per_cell = \"four\""),
+    );
+    fails_with(
+        &mpm(&["run", p.to_str().unwrap()]),
+        &["type.toml", "line 16: particles.per_cell", "expected usize"],
+    );
+    let p = write(
+        "group.toml",
+        &base.replace("group = \"footing\"", "group = \"foundation\""),
+    );
+    fails_with(
+        &mpm(&["run", p.to_str().unwrap()]),
+        &["group.toml", "load.group", "foundation"],
+    );
+    let p = write("syntax.toml", "[mesh\n");
+    fails_with(
+        &mpm(&["run", p.to_str().unwrap()]),
+        &["syntax.toml", "line 1"],
+    );
+    fails_with(
+        &mpm(&["run", "--set", "solver.courant=1.2"]),
+        &["<default case>", "courant"],
+    );
+    fails_with(
+        &mpm(&["run", d.join("absent.toml").to_str().unwrap()]),
+        &["absent.toml", "cannot read"],
+    );
+}
+
+#[test]
+fn run_writes_its_outputs_and_an_unwritable_folder_is_an_error() {
+    let d = tmp("run");
+    let out = d.join("out");
+    let r = mpm(&[
+        "run",
+        "-q",
+        "--set",
+        "mesh.block.h=1.0",
+        "--set",
+        "load.max=20e3",
+        "--set",
+        "output.every=5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for f in [
+        "load_displacement.csv",
+        "summary.json",
+        "case.toml",
+        "particles.pvd",
+        "grid.pvd",
+        "particles_0000.vtu",
+        "grid_0000.vtu",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    // the copied case runs again as it is
+    let again = d.join("again");
+    let r = mpm(&[
+        "run",
+        "-q",
+        out.join("case.toml").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(
+        std::fs::read(out.join("load_displacement.csv")).unwrap(),
+        std::fs::read(again.join("load_displacement.csv")).unwrap()
+    );
+    let blocked = d.join("file");
+    std::fs::write(&blocked, "").unwrap();
+    let r = mpm(&["run", "-q", "--out", blocked.join("sub").to_str().unwrap()]);
+    fails_with(&r, &["file/sub"]);
+    let _ = Path::new(".");
+}

@@ -1,0 +1,220 @@
+//! The solver against closed-form answers (benchmark file, section 4) and
+//! the footing against q/c = pi + 2.
+
+use mpm::case::{Case, Mode};
+use mpm::material::Elastic;
+use mpm::run::{PI_PLUS_2, RunOptions, run, setup};
+use mpm::solver::Solver;
+use std::path::{Path, PathBuf};
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mpm-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+const COLUMN: &str = r#"
+title = "elastic column under self-weight"
+[mesh.block]
+width = 1.0
+height = 5.0
+h = 0.5
+cells = "quad"
+footing = 0.5
+[particles]
+per_cell = 4
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 10e6
+nu = 0.3
+density = 2000.0
+[[fixities]]
+group = "symmetry"
+x = true
+[[fixities]]
+group = "far"
+x = true
+[[fixities]]
+group = "bottom"
+x = true
+y = true
+[gravity]
+enabled = true
+g = 9.81
+initial_stress = "none"
+[solver]
+evs = false
+force_tolerance = 1e-6
+energy_tolerance = 1e-9
+max_steps_per_load_step = 200000
+[monitor]
+point = [0.0, 5.0]
+"#;
+
+/// sigma_yy = -rho g z, sigma_xx = nu / (1 - nu) sigma_yy, and the settlement
+/// u(y) = rho g (L y - y^2 / 2) / E_oed, which is rho g L^2 / (2 E_oed) on top.
+/// Linear cells have a strain constant over the cell's height, exact at its
+/// mid-height: that is where each particle's stress is compared.
+fn check_column(mode: &str, cells: &str, tol: f64) {
+    let case = Case::parse(
+        Path::new("column.toml"),
+        COLUMN,
+        &[
+            format!("solver.mode={mode}"),
+            format!("mesh.block.cells={cells}"),
+        ],
+    )
+    .unwrap();
+    let (mesh, particles, models) = setup(&case, Path::new("column.toml")).unwrap();
+    let materials: Vec<Elastic> = models
+        .iter()
+        .map(|m| *mpm::material::Material::elastic(m))
+        .collect();
+    let mut s = Solver::<Elastic, 4>::new(mesh, particles, materials, &case).unwrap();
+    let (converged, steps, _, _) = s.equilibrate(1e-6, 1e-9, 200_000).unwrap();
+    assert!(converged, "{mode}: no equilibrium in {steps} steps");
+    let (rho, g, l, e) = (2000.0, 9.81, 5.0, Elastic::new(10e6, 0.3));
+    let k0 = 0.3 / 0.7;
+    let scale = rho * g * l;
+    for i in 0..s.p.len() {
+        let c = s.p.cell[i] as usize;
+        let ys: Vec<f64> = s.mesh.cells[c][..s.mesh.kinds[c].nodes()]
+            .iter()
+            .map(|&n| s.mesh.nodes[n as usize][1])
+            .collect();
+        let mid = 0.5
+            * (ys.iter().copied().fold(f64::INFINITY, f64::min)
+                + ys.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+        let z = l - mid;
+        let syy = s.p.stress[i][1];
+        assert!(
+            (syy + rho * g * z).abs() < tol * scale,
+            "{mode} particle {i} at depth {z}: sigma_yy {syy} vs {}",
+            -rho * g * z
+        );
+        assert!(
+            (s.p.stress[i][0] - k0 * syy).abs() < tol * scale,
+            "{mode}: sigma_xx"
+        );
+        assert!(
+            (s.p.stress[i][3] - k0 * syy).abs() < tol * scale,
+            "{mode}: sigma_zz"
+        );
+    }
+    let i = s.monitor;
+    let y0 = s.p.x[i][1] - s.u[i][1];
+    let want = rho * g * (l * y0 - 0.5 * y0 * y0) / e.oedometric();
+    let top = rho * g * l * l / (2.0 * e.oedometric());
+    assert!(
+        (s.settlement() - want).abs() < 0.01 * want,
+        "{mode}: settlement {} vs {want} (top {top})",
+        s.settlement()
+    );
+    assert_eq!(
+        s.opts.mode,
+        if mode == "small" {
+            Mode::Small
+        } else {
+            Mode::Large
+        }
+    );
+}
+
+#[test]
+fn elastic_column_under_self_weight_small_strain() {
+    check_column("small", "quad", 0.01);
+}
+
+#[test]
+fn elastic_column_under_self_weight_large_deformation() {
+    check_column("large", "quad", 0.01);
+}
+
+#[test]
+fn elastic_column_under_self_weight_triangles() {
+    // One diagonal direction breaks the column's symmetry: the interior nodes
+    // move sideways a little, 1.4% of rho g L in the top cells' stress.
+    check_column("large", "tri", 0.02);
+}
+
+/// The elastic settlement under a small pressure with nu = 0.495: full
+/// integration without EVS locks (far stiffer); EVS frees it.
+#[test]
+fn evs_frees_the_locked_footing() {
+    let settle = |evs: bool| {
+        let sets = [
+            format!("solver.evs={evs}"),
+            "solver.mode=small".to_string(),
+            "gravity.enabled=false".into(),
+            "load.increment=20e3".into(),
+            "load.max=20e3".into(),
+            "solver.force_tolerance=1e-4".into(),
+            "solver.energy_tolerance=1e-6".into(),
+            "output.particles=false".into(),
+            "output.grid=false".into(),
+        ];
+        let mut case = Case::default_case(&sets).unwrap();
+        case.materials[0].model = mpm::case::ModelKind::Elastic;
+        case.materials[0].cohesion = None;
+        let out = out_dir(&format!("lock-{evs}"));
+        let s = run(
+            &case,
+            Path::new("default"),
+            &RunOptions {
+                out,
+                progress: false,
+            },
+        )
+        .unwrap();
+        s.settlement_m
+    };
+    let (with, without) = (settle(true), settle(false));
+    assert!(with > 0.0 && without > 0.0);
+    assert!(
+        without < 0.85 * with,
+        "locking: {without} without EVS vs {with} with"
+    );
+}
+
+fn footing(h: f64) -> f64 {
+    let sets = [
+        format!("mesh.block.h={h}"),
+        "output.particles=false".to_string(),
+        "output.grid=false".into(),
+    ];
+    let case = Case::default_case(&sets).unwrap();
+    let out = out_dir(&format!("footing-{h}"));
+    let s = run(
+        &case,
+        Path::new("default"),
+        &RunOptions {
+            out: out.clone(),
+            progress: false,
+        },
+    )
+    .unwrap();
+    let csv = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        s.load_steps + 2,
+        "a row per load step, the self-weight stage and the header"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let r = json["qu_over_c"].as_f64().expect("q_u reached");
+    assert_eq!(Some(r), s.qu_over_c);
+    r
+}
+
+#[test]
+fn footing_default_case_is_near_pi_plus_2_and_a_finer_mesh_is_closer() {
+    let coarse = footing(1.0);
+    let default = footing(0.5);
+    let err = |r: f64| (r / PI_PLUS_2 - 1.0).abs();
+    assert!(err(default) < 0.10, "default case: q_u/c = {default}");
+    assert!(
+        err(default) < err(coarse),
+        "0.5 m ({default}) must beat 1.0 m ({coarse})"
+    );
+}
