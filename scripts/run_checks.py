@@ -1,6 +1,50 @@
-"""Checks of `mpm run` output with VTK's reader (called from interop.py)."""
+"""Checks of `mpm run` output with VTK's reader (called from interop.py).
+
+A short footing run on each cell type; every frame of particles.pvd and
+grid.pvd is read back through VTK's PVD reader and compared with what mpm
+reported in summary.json and load_displacement.csv.
+"""
+import csv
+import json
+import os
+
+import numpy as np
+import pyvista as pv
 
 
 def check_all(mpm, check, tmp):
-    """Nothing to check until `mpm run` exists."""
-    return None
+    for cells in ("quad", "tri"):
+        out = os.path.join(tmp, f"run-{cells}")
+        mpm("run", "-q", "--set", "mesh.block.h=1.0", "--set", f"mesh.block.cells={cells}",
+            "--set", "load.max=60e3", "--set", "output.every=10", "--out", out)
+        summary = json.load(open(os.path.join(out, "summary.json")))
+        rows = list(csv.DictReader(open(os.path.join(out, "load_displacement.csv"))))
+        check(len(rows) == summary["load_steps"] + 1, f"{out}: a CSV row per load step and the self-weight stage")
+        reader = pv.get_reader(os.path.join(out, "particles.pvd"))
+        times = list(reader.time_values)
+        check(len(times) >= 2, f"{out}: particle frames {times}")
+        mass0 = None
+        for t in times:
+            reader.set_active_time_value(t)
+            p = reader.read()[0]
+            check(p.n_points == summary["particles"], f"{out} t={t}: {p.n_points} particles vs {summary['particles']}")
+            mass = np.asarray(p.point_data["mass"])
+            mass0 = mass if mass0 is None else mass0
+            check(np.array_equal(mass, mass0), f"{out} t={t}: particle masses unchanged")
+            for name in ("displacement", "velocity", "stress_xx", "stress_yy", "stress_xy", "stress_zz",
+                         "strain_xx", "eps_p", "mean_stress", "deviatoric_stress", "volume", "cell", "material"):
+                check(name in p.point_data and np.all(np.isfinite(p.point_data[name])), f"{out} t={t}: field {name}")
+        # the last frame holds the final state: the monitored settlement, exactly
+        u = np.asarray(p.point_data["displacement"])[summary["monitor_particle"]]
+        check(-u[1] == summary["settlement_m"], f"{out}: settlement {-u[1]} in the VTU vs {summary['settlement_m']}")
+        check(float(rows[-1]["settlement_m"]) == summary["settlement_m"], f"{out}: CSV settlement")
+        check(abs(times[-1] - float(rows[-1]["pressure_kpa"])) < 1e-9, f"{out}: last frame at the last pressure")
+        g = pv.get_reader(os.path.join(out, "grid.pvd"))
+        g.set_active_time_value(g.time_values[-1])
+        grid = g.read()[0]
+        check(grid.n_points == summary["nodes"] and grid.n_cells == summary["cells"], f"{out}: grid size")
+        gm = np.asarray(grid.point_data["mass"])
+        check(abs(gm.sum() - mass.sum()) <= 1e-9 * mass.sum(), f"{out}: nodal mass {gm.sum()} = particle mass {mass.sum()}")
+        active = np.asarray(grid.point_data["active"])
+        check(np.all(gm[active == 0] == 0.0), f"{out}: inactive nodes carry no mass")
+        print(f"ok run {cells}: {len(times)} frames, {summary['particles']} particles, q_u/c {summary['qu_over_c']}")

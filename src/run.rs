@@ -39,6 +39,8 @@ pub struct Summary {
     pub qu_convergence_kpa: Option<f64>,
     pub qu_convergence_over_c: Option<f64>,
     pub settlement_m: f64,
+    /// Index of the monitored particle in the particle frames.
+    pub monitor_particle: usize,
     pub load_steps: usize,
     pub time_steps: u64,
     pub wall_seconds: f64,
@@ -352,6 +354,7 @@ fn summarize<M: Material, const K: usize>(
         qu_convergence_kpa: convergence.map(|q| q / 1e3),
         qu_convergence_over_c: over_c(convergence),
         settlement_m: records.last().map_or(0.0, |r| r.settlement),
+        monitor_particle: s.monitor,
         load_steps: records.iter().filter(|r| r.load_step > 0).count(),
         time_steps: s.steps,
         wall_seconds: wall,

@@ -38,9 +38,9 @@ fn mesh_reports_counts_as_json() {
     let out = mpm(&["mesh", f.to_str().unwrap(), "--json"]);
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(v["cells"], 100);
-    assert_eq!(v["quad4"], 100);
-    assert_eq!(v["nodes"], 121);
+    assert_eq!(v["cells"], 120);
+    assert_eq!(v["quad4"], 120);
+    assert_eq!(v["nodes"], 143);
     assert_eq!(v["fit"], true);
     let names: Vec<&str> = v["groups"]
         .as_array()

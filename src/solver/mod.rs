@@ -382,15 +382,25 @@ impl<M: Material, const K: usize> Solver<M, K> {
                         .copied()
                         .filter(|&i| dist(i) <= dmin + 1e-6 * len)
                         .collect();
-                    let share = len / row.len() as f64;
-                    for i in row {
+                    // Each particle of the row stands for an equal part of the edge,
+                    // in order along it, and carries that part's force at its middle:
+                    // in small strain this is exactly the consistent nodal load.
+                    let along = |i: u32| {
+                        let x = self.p.x[i as usize];
+                        (x[0] - pa[0]) * ex + (x[1] - pa[1]) * ey
+                    };
+                    let mut row = row;
+                    row.sort_by(|&i, &j| along(i).total_cmp(&along(j)));
+                    let n = row.len() as f64;
+                    for (k, &i) in row.iter().enumerate() {
                         let i = i as usize;
+                        let t = (k as f64 + 0.5) / n;
+                        let target = [pa[0] + t * ex, pa[1] + t * ey];
                         if force[i] == [0.0; 2] {
-                            let d = dist(i as u32);
-                            offset[i] = [-d * inward[0], -d * inward[1]];
+                            offset[i] = [target[0] - self.p.x[i][0], target[1] - self.p.x[i][1]];
                         }
-                        force[i][0] += share * inward[0];
-                        force[i][1] += share * inward[1];
+                        force[i][0] += len / n * inward[0];
+                        force[i][1] += len / n * inward[1];
                     }
                 }
             }
