@@ -4,6 +4,8 @@
 //! normal strains are corrected to the smoothed value. Plane strain
 //! (de_zz = 0) splits the correction over xx and yy.
 
+use super::Layout;
+use super::par::{Shared, for_chunks};
 use crate::mesh::Mesh;
 
 /// Scratch arrays, allocated once. Empty when EVS is off.
@@ -15,8 +17,6 @@ pub struct Evs {
     /// Per node: sum of de_v,e Omega_e, and sum of Omega_e.
     pub node_dv: Vec<f64>,
     pub node_w: Vec<f64>,
-    /// Scratch for the active-cell search.
-    pub cell_seen: Vec<bool>,
 }
 
 impl Evs {
@@ -26,60 +26,92 @@ impl Evs {
             cell_vol: vec![0.0; n_cells],
             node_dv: vec![0.0; n_nodes],
             node_w: vec![0.0; n_nodes],
-            cell_seen: Vec::new(),
         }
     }
 
-    /// Smooth the volumetric part of `de` (per particle, in `cell`).
+    /// Smooth the volumetric part of `de` (per particle) over the active cells.
     pub fn apply(
         &mut self,
         mesh: &Mesh,
-        active_cells: &[u32],
+        layout: &Layout,
         active_nodes: &[u32],
-        cell: &[u32],
         volume: &[f64],
         de: &mut [[f64; 3]],
     ) {
-        for &c in active_cells {
-            self.cell_dv[c as usize] = 0.0;
-            self.cell_vol[c as usize] = 0.0;
-        }
+        let (cell_dv, cell_vol) = (
+            Shared::new(&mut self.cell_dv),
+            Shared::new(&mut self.cell_vol),
+        );
+        let (node_dv, node_w) = (
+            Shared::new(&mut self.node_dv),
+            Shared::new(&mut self.node_w),
+        );
+        let cells = &layout.cells;
         // 1. the cell's volumetric strain increment: the volume-weighted mean
         //    of its particles' (constant in a triangle)
-        for ((&c, &v), d) in cell.iter().zip(volume).zip(de.iter()) {
-            self.cell_dv[c as usize] += v * (d[0] + d[1]);
-            self.cell_vol[c as usize] += v;
-        }
-        for &n in active_nodes {
-            self.node_dv[n as usize] = 0.0;
-            self.node_w[n as usize] = 0.0;
-        }
-        // 2. nodal value, weighted by the cell areas Omega_e (Eq. 17)
-        for &c in active_cells {
-            let c = c as usize;
-            let dv = self.cell_dv[c] / self.cell_vol[c];
-            let omega = mesh.areas[c];
-            for &n in &mesh.cells[c][..mesh.kinds[c].nodes()] {
-                self.node_dv[n as usize] += dv * omega;
-                self.node_w[n as usize] += omega;
+        for_chunks(cells.len(), |r| {
+            for k in r {
+                let (mut dv, mut v) = (0.0, 0.0);
+                for &i in layout.particles.row(k) {
+                    let i = i as usize;
+                    dv += volume[i] * (de[i][0] + de[i][1]);
+                    v += volume[i];
+                }
+                // SAFETY: one chunk per cell.
+                unsafe { *cell_dv.get(cells[k] as usize) = dv / v };
+                unsafe { *cell_vol.get(cells[k] as usize) = v };
             }
+        });
+        for_chunks(active_nodes.len(), |r| {
+            for &n in &active_nodes[r] {
+                // SAFETY: one chunk per node.
+                unsafe {
+                    *node_dv.get(n as usize) = 0.0;
+                    *node_w.get(n as usize) = 0.0;
+                }
+            }
+        });
+        // 2. nodal value, weighted by the cell areas Omega_e (Eq. 17); one
+        //    colour at a time, as the particle-to-grid scatter
+        for slots in &layout.by_colour {
+            for_chunks(slots.len(), |r| {
+                for &k in &slots[r] {
+                    let c = cells[k as usize] as usize;
+                    // SAFETY: this cell only, written in step 1.
+                    let dv = unsafe { *cell_dv.get(c) };
+                    let omega = mesh.areas[c];
+                    for &n in &mesh.cells[c][..mesh.kinds[c].nodes()] {
+                        // SAFETY: cells of one colour share no node.
+                        unsafe {
+                            *node_dv.get(n as usize) += dv * omega;
+                            *node_w.get(n as usize) += omega;
+                        }
+                    }
+                }
+            });
         }
-        // 3. the cell's enhanced value, the mean of its nodes' (Eq. 18)
-        for &c in active_cells {
-            let c = c as usize;
-            let nodes = &mesh.cells[c][..mesh.kinds[c].nodes()];
-            let sum: f64 = nodes
-                .iter()
-                .map(|&n| self.node_dv[n as usize] / self.node_w[n as usize])
-                .sum();
-            self.cell_dv[c] = sum / nodes.len() as f64;
-        }
-        // 4. correct each particle's normal strains (Eq. 19)
-        for (&c, d) in cell.iter().zip(de.iter_mut()) {
-            let corr = 0.5 * (d[0] + d[1] - self.cell_dv[c as usize]);
-            d[0] -= corr;
-            d[1] -= corr;
-        }
+        // 3. the cell's enhanced value, the mean of its nodes' (Eq. 18), and
+        // 4. each particle's normal strains corrected to it (Eq. 19)
+        let de = Shared::new(de);
+        for_chunks(cells.len(), |r| {
+            for k in r {
+                let c = cells[k] as usize;
+                let nodes = &mesh.cells[c][..mesh.kinds[c].nodes()];
+                // SAFETY: nodes are only read here.
+                let sum: f64 = nodes
+                    .iter()
+                    .map(|&n| unsafe { *node_dv.get(n as usize) / *node_w.get(n as usize) })
+                    .sum();
+                let bar = sum / nodes.len() as f64;
+                for &i in layout.particles.row(k) {
+                    // SAFETY: each particle is in one cell, each cell in one chunk.
+                    let d = unsafe { de.get(i as usize) };
+                    let corr = 0.5 * (d[0] + d[1] - bar);
+                    d[0] -= corr;
+                    d[1] -= corr;
+                }
+            }
+        });
     }
 }
 
@@ -112,10 +144,10 @@ mod tests {
                 })
                 .collect();
             let before = de.clone();
-            let active_cells: Vec<u32> = (0..n as u32).collect();
+            let layout = Layout::new(&mesh, &cell);
             let active_nodes: Vec<u32> = (0..mesh.n_nodes() as u32).collect();
             let mut e = Evs::new(n, mesh.n_nodes());
-            e.apply(&mesh, &active_cells, &active_nodes, &cell, &volume, &mut de);
+            e.apply(&mesh, &layout, &active_nodes, &volume, &mut de);
             for (a, b) in de.iter().zip(&before) {
                 assert!((a[0] - b[0]).abs() < 1e-15 && (a[1] - b[1]).abs() < 1e-15 && a[2] == b[2]);
             }
@@ -144,10 +176,10 @@ mod tests {
                 [0.5 * s, 0.5 * s, 0.0]
             })
             .collect();
-        let active_cells: Vec<u32> = (0..n as u32).collect();
+        let layout = Layout::new(&mesh, &cell);
         let active_nodes: Vec<u32> = (0..mesh.n_nodes() as u32).collect();
         let mut e = Evs::new(n, mesh.n_nodes());
-        e.apply(&mesh, &active_cells, &active_nodes, &cell, &volume, &mut de);
+        e.apply(&mesh, &layout, &active_nodes, &volume, &mut de);
         // an interior cell's neighbours cancel: far smaller than 1e-3
         let c = 2 * 5 + 2;
         assert!((de[c][0] + de[c][1]).abs() < 0.3e-3, "{:?}", de[c]);

@@ -3,12 +3,13 @@
 
 pub mod evs;
 pub mod locate;
+pub mod par;
 pub mod quasi_static;
 pub mod step;
 
 use crate::case::{Case, InitialStress, LoadOn, Mode};
 use crate::material::Material;
-use crate::mesh::{Mesh, NONE};
+use crate::mesh::{Csr, Mesh, NONE};
 use crate::particles::Particles;
 use std::fmt;
 
@@ -60,6 +61,83 @@ pub struct Grid {
     /// Nodes of cells holding particles.
     pub active: Vec<u32>,
     pub is_active: Vec<bool>,
+}
+
+/// Where the material is: the active cells (sorted), each one's slot, the
+/// particles of each slot, and the slots of each cell colour.
+#[derive(Clone, Debug, Default)]
+pub struct Layout {
+    pub cells: Vec<u32>,
+    /// Per mesh cell, its index in `cells`, or NONE.
+    pub slot: Vec<u32>,
+    /// Row k: the particles of `cells[k]`.
+    pub particles: Csr,
+    /// Colour of every mesh cell: cells of one colour share no node.
+    pub colour: Vec<u8>,
+    /// Per colour, the slots of its active cells.
+    pub by_colour: Vec<Vec<u32>>,
+    fill: Vec<u32>,
+}
+
+impl Layout {
+    /// A layout for particles in `cells` on `mesh`.
+    pub fn new(mesh: &Mesh, cells: &[u32]) -> Self {
+        let mut l = Layout {
+            colour: par::colour_cells(&mesh.cells, &mesh.kinds, &mesh.node_cells),
+            slot: vec![NONE; mesh.n_cells()],
+            ..Default::default()
+        };
+        l.rebuild(mesh, cells);
+        l
+    }
+
+    /// Redo the active cells, the particle rows and the colour lists for
+    /// particles in `cells`. Only cells that were or are active are touched.
+    pub fn rebuild(&mut self, _mesh: &Mesh, cells: &[u32]) {
+        for &c in &self.cells {
+            self.slot[c as usize] = NONE;
+        }
+        self.cells.clear();
+        for &c in cells {
+            if self.slot[c as usize] == NONE {
+                self.slot[c as usize] = 0;
+                self.cells.push(c);
+            }
+        }
+        self.cells.sort_unstable();
+        for (k, &c) in self.cells.iter().enumerate() {
+            self.slot[c as usize] = k as u32;
+        }
+        // Particles of each active cell, in particle order (a counting sort).
+        let rows = &mut self.particles;
+        rows.offsets.clear();
+        rows.offsets.resize(self.cells.len() + 1, 0);
+        for &c in cells {
+            rows.offsets[self.slot[c as usize] as usize + 1] += 1;
+        }
+        for k in 0..self.cells.len() {
+            rows.offsets[k + 1] += rows.offsets[k];
+        }
+        self.fill.clear();
+        self.fill
+            .extend_from_slice(&rows.offsets[..self.cells.len()]);
+        rows.items.resize(cells.len(), 0);
+        for (i, &c) in cells.iter().enumerate() {
+            let s = self.slot[c as usize] as usize;
+            rows.items[self.fill[s] as usize] = i as u32;
+            self.fill[s] += 1;
+        }
+        for list in &mut self.by_colour {
+            list.clear();
+        }
+        for (k, &c) in self.cells.iter().enumerate() {
+            let colour = self.colour[c as usize] as usize;
+            if self.by_colour.len() <= colour {
+                self.by_colour.resize(colour + 1, Vec::new());
+            }
+            self.by_colour[colour].push(k as u32);
+        }
+    }
 }
 
 /// A particle carrying part of a surface pressure. The force acts at the
@@ -117,8 +195,12 @@ pub struct Solver<M: Material, const K: usize> {
     pub de: Vec<[f64; 3]>,
     pub spin: Vec<f64>,
     pub evs: evs::Evs,
-    /// Cells holding particles.
-    pub active_cells: Vec<u32>,
+    /// Which cells and nodes hold material, and the particles of each cell.
+    pub layout: Layout,
+    /// Chunk sums of the parallel reductions, kept between steps.
+    pub partials: Vec<[f64; 3]>,
+    /// Seconds per phase, when asked for (`mpm bench`).
+    pub timing: Option<step::PhaseTimes>,
     /// Time steps taken.
     pub steps: u64,
     /// Work of the external forces since the stage began.
@@ -240,7 +322,13 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 if case.solver.evs { n_cells } else { 0 },
                 if case.solver.evs { n_nodes } else { 0 },
             ),
-            active_cells: Vec::new(),
+            layout: Layout {
+                colour: par::colour_cells(&mesh.cells, &mesh.kinds, &mesh.node_cells),
+                slot: vec![NONE; n_cells],
+                ..Default::default()
+            },
+            partials: Vec::new(),
+            timing: None,
             steps: 0,
             w_ext: 0.0,
             residual: 0.0,
@@ -277,44 +365,35 @@ impl<M: Material, const K: usize> Solver<M, K> {
         self.shape.nodes[i] = nodes;
     }
 
-    /// Rebuild the lists of active cells and nodes after particles moved.
+    /// Rebuild the active cells and nodes, the particles of each cell and the
+    /// colour lists after particles changed cell. Touches only the cells and
+    /// nodes that were or are active: empty parts of the mesh cost nothing.
     pub fn refresh_active(&mut self) {
-        for &n in &self.grid.active {
-            self.grid.is_active[n as usize] = false;
+        let g = &mut self.grid;
+        for &n in &g.active {
             let n = n as usize;
-            self.grid.mass[n] = 0.0;
-            self.grid.momentum[n] = [0.0; 2];
-            self.grid.f_int[n] = [0.0; 2];
-            self.grid.f_ext[n] = [0.0; 2];
-            self.grid.velocity[n] = [0.0; 2];
-            self.grid.acc[n] = [0.0; 2];
-            self.grid.du[n] = [0.0; 2];
+            g.is_active[n] = false;
+            g.mass[n] = 0.0;
+            g.momentum[n] = [0.0; 2];
+            g.f_int[n] = [0.0; 2];
+            g.f_ext[n] = [0.0; 2];
+            g.velocity[n] = [0.0; 2];
+            g.acc[n] = [0.0; 2];
+            g.du[n] = [0.0; 2];
         }
-        self.grid.active.clear();
-        self.active_cells.clear();
-        let mut last = NONE;
-        let mut cell_seen = std::mem::take(&mut self.evs.cell_seen);
-        cell_seen.resize(self.mesh.n_cells(), false);
-        for &c in &self.p.cell {
-            if c != last && !cell_seen[c as usize] {
-                cell_seen[c as usize] = true;
-                self.active_cells.push(c);
-                let k = self.mesh.kinds[c as usize].nodes();
-                for &n in &self.mesh.cells[c as usize][..k] {
-                    if !self.grid.is_active[n as usize] {
-                        self.grid.is_active[n as usize] = true;
-                        self.grid.active.push(n);
-                    }
+        g.active.clear();
+        let l = &mut self.layout;
+        l.rebuild(&self.mesh, &self.p.cell);
+        for &c in &l.cells {
+            let kind = self.mesh.kinds[c as usize].nodes();
+            for &n in &self.mesh.cells[c as usize][..kind] {
+                if !g.is_active[n as usize] {
+                    g.is_active[n as usize] = true;
+                    g.active.push(n);
                 }
             }
-            last = c;
         }
-        for &c in &self.active_cells {
-            cell_seen[c as usize] = false;
-        }
-        self.evs.cell_seen = cell_seen;
-        self.grid.active.sort_unstable();
-        self.active_cells.sort_unstable();
+        g.active.sort_unstable();
     }
 
     /// Traction on the particles nearest each loaded edge, or consistent
@@ -458,7 +537,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
     /// material, K0 = nu / (1 - nu).
     fn geostatic_stress(&mut self, g: f64) {
         let mut top = f64::NEG_INFINITY;
-        for c in &self.active_cells {
+        for c in &self.layout.cells {
             let k = self.mesh.kinds[*c as usize].nodes();
             for &n in &self.mesh.cells[*c as usize][..k] {
                 top = top.max(self.mesh.nodes[n as usize][1]);

@@ -8,35 +8,64 @@
 //! 6. enhanced volumetric strain (Eq. 17-19), when on
 //! 7. stress update (Jaumann rotation in large deformation, then the material)
 //! 8. positions, volumes and cells, in large deformation (Eq. 16)
+//!
+//! Particle loops run in parallel chunks; the scatters to the grid run one
+//! cell colour at a time, so no two threads touch a node and every sum is
+//! taken in the same order whatever the thread count.
 
+use super::par::{Shared, for_chunks, sum_chunks};
 use super::{SolveError, Solver, locate};
 use crate::case::Mode;
 use crate::material::Material;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
 
 /// A speed no soil particle reaches in a quasi-static run; past it the
 /// explicit scheme has gone unstable.
 const MAX_SPEED: f64 = 1e3;
 
+/// Seconds spent in each phase, when timing is on (`mpm bench`).
+#[derive(Clone, Debug, Default)]
+pub struct PhaseTimes {
+    pub p2g: f64,
+    pub grid: f64,
+    pub g2p: f64,
+    pub stress: f64,
+    pub relocate: f64,
+}
+
 impl<M: Material, const K: usize> Solver<M, K> {
     /// Advance one time step.
     pub fn step(&mut self) -> Result<(), SolveError> {
+        let mut clock = self.timing.is_some().then(Instant::now);
+        let mut lap = |slot: fn(&mut PhaseTimes) -> &mut f64, t: &mut Option<PhaseTimes>| {
+            if let (Some(c), Some(t)) = (clock.as_mut(), t.as_mut()) {
+                let now = Instant::now();
+                *slot(t) += (now - *c).as_secs_f64();
+                *c = now;
+            }
+        };
         self.particle_to_grid();
+        lap(|t| &mut t.p2g, &mut self.timing);
         self.grid_update()?;
+        lap(|t| &mut t.grid, &mut self.timing);
         self.update_particle_velocities();
         self.remap_nodal_velocities()?;
         self.strain_increments();
+        lap(|t| &mut t.g2p, &mut self.timing);
         if self.opts.evs {
             self.evs.apply(
                 &self.mesh,
-                &self.active_cells,
+                &self.layout,
                 &self.grid.active,
-                &self.p.cell,
                 &self.p.volume,
                 &mut self.de,
             );
         }
         self.update_stress();
+        lap(|t| &mut t.stress, &mut self.timing);
         self.update_positions()?;
+        lap(|t| &mut t.relocate, &mut self.timing);
         self.steps += 1;
         Ok(())
     }
@@ -45,31 +74,57 @@ impl<M: Material, const K: usize> Solver<M, K> {
     /// F_int,i = sum B_ip^T sigma_p V_p, F_ext,i = sum N_ip (m_p g + t_p).
     fn particle_to_grid(&mut self) {
         let g = &mut self.grid;
-        for &n in &g.active {
-            let n = n as usize;
-            g.mass[n] = 0.0;
-            g.momentum[n] = [0.0; 2];
-            g.f_int[n] = [0.0; 2];
-            g.f_ext[n] = [0.0; 2];
-        }
-        let grav = self.opts.gravity;
-        let p = &self.p;
-        let sh = &self.shape;
-        for i in 0..p.len() {
-            let (m, v, vol, s) = (p.mass[i], p.velocity[i], p.volume[i], p.stress[i]);
-            let n = &sh.n[i];
-            let grad = &sh.grad[i];
-            let nodes = &sh.nodes[i];
-            for a in 0..K {
-                let j = nodes[a] as usize;
-                let mn = m * n[a];
-                g.mass[j] += mn;
-                g.momentum[j][0] += mn * v[0];
-                g.momentum[j][1] += mn * v[1];
-                g.f_int[j][0] += vol * (s[0] * grad[a][0] + s[2] * grad[a][1]);
-                g.f_int[j][1] += vol * (s[2] * grad[a][0] + s[1] * grad[a][1]);
-                g.f_ext[j][0] += mn * grav[0];
-                g.f_ext[j][1] += mn * grav[1];
+        {
+            let (mass, mom, fi, fe) = (
+                Shared::new(&mut g.mass),
+                Shared::new(&mut g.momentum),
+                Shared::new(&mut g.f_int),
+                Shared::new(&mut g.f_ext),
+            );
+            let active = &g.active;
+            for_chunks(active.len(), |r| {
+                for &n in &active[r] {
+                    let n = n as usize;
+                    // SAFETY: each active node is in one chunk.
+                    unsafe {
+                        *mass.get(n) = 0.0;
+                        *mom.get(n) = [0.0; 2];
+                        *fi.get(n) = [0.0; 2];
+                        *fe.get(n) = [0.0; 2];
+                    }
+                }
+            });
+            let grav = self.opts.gravity;
+            let (p, sh, l) = (&self.p, &self.shape, &self.layout);
+            for slots in &l.by_colour {
+                for_chunks(slots.len(), |r| {
+                    for &slot in &slots[r] {
+                        for &i in l.particles.row(slot as usize) {
+                            let i = i as usize;
+                            let (m, v, vol, s) =
+                                (p.mass[i], p.velocity[i], p.volume[i], p.stress[i]);
+                            let (n, grad, nodes) = (&sh.n[i], &sh.grad[i], &sh.nodes[i]);
+                            for a in 0..K {
+                                let j = nodes[a] as usize;
+                                let mn = m * n[a];
+                                // SAFETY: cells of one colour share no node, and a
+                                // chunk holds whole cells.
+                                unsafe {
+                                    *mass.get(j) += mn;
+                                    let mo = mom.get(j);
+                                    mo[0] += mn * v[0];
+                                    mo[1] += mn * v[1];
+                                    let f = fi.get(j);
+                                    f[0] += vol * (s[0] * grad[a][0] + s[2] * grad[a][1]);
+                                    f[1] += vol * (s[2] * grad[a][0] + s[1] * grad[a][1]);
+                                    let f = fe.get(j);
+                                    f[0] += mn * grav[0];
+                                    f[1] += mn * grav[1];
+                                }
+                            }
+                        }
+                    }
+                });
             }
         }
         let q = self.pressure;
@@ -94,34 +149,41 @@ impl<M: Material, const K: usize> Solver<M, K> {
     fn grid_update(&mut self) -> Result<(), SolveError> {
         let g = &mut self.grid;
         let alpha = self.opts.damping;
-        let (mut res2, mut ext2) = (0.0, 0.0);
-        for &n in &g.active {
-            let n = n as usize;
-            let m = g.mass[n];
-            for d in 0..2 {
-                let free = g.free[n][d];
-                let f = (g.f_ext[n][d] - g.f_int[n][d]) * free;
-                res2 += f * f;
-                ext2 += g.f_ext[n][d] * g.f_ext[n][d] * free;
-                let v = g.momentum[n][d];
-                let damp = if v != 0.0 {
-                    -alpha * f.abs() * v.signum()
-                } else {
-                    0.0
-                };
-                g.acc[n][d] = if m > 0.0 { (f + damp) / m * free } else { 0.0 };
+        let acc = Shared::new(&mut g.acc);
+        let (active, mass, mom, fe, fi, free) =
+            (&g.active, &g.mass, &g.momentum, &g.f_ext, &g.f_int, &g.free);
+        let [res2, ext2, _] = sum_chunks(active.len(), &mut self.partials, |r| {
+            let (mut res2, mut ext2) = (0.0, 0.0);
+            for &n in &active[r] {
+                let n = n as usize;
+                let m = mass[n];
+                // SAFETY: each active node is in one chunk.
+                let a = unsafe { acc.get(n) };
+                for d in 0..2 {
+                    let free = free[n][d];
+                    let f = (fe[n][d] - fi[n][d]) * free;
+                    res2 += f * f;
+                    ext2 += fe[n][d] * fe[n][d] * free;
+                    let v = mom[n][d];
+                    let damp = if v != 0.0 {
+                        -alpha * f.abs() * v.signum()
+                    } else {
+                        0.0
+                    };
+                    a[d] = if m > 0.0 { (f + damp) / m * free } else { 0.0 };
+                }
             }
-        }
+            [res2, ext2, 0.0]
+        });
         if !res2.is_finite() {
-            let n = g.active.iter().copied().find(|&n| {
-                !(g.f_int[n as usize][0].is_finite() && g.f_int[n as usize][1].is_finite())
-            });
+            let n = active
+                .iter()
+                .copied()
+                .find(|&n| !(fi[n as usize][0].is_finite() && fi[n as usize][1].is_finite()));
             let what = match n {
                 Some(n) => format!(
                     "internal force {:?} at node {} ({:?})",
-                    g.f_int[n as usize],
-                    self.mesh.node_tags[n as usize],
-                    self.mesh.nodes[n as usize]
+                    fi[n as usize], self.mesh.node_tags[n as usize], self.mesh.nodes[n as usize]
                 ),
                 None => "a non-finite nodal force".to_string(),
             };
@@ -138,66 +200,97 @@ impl<M: Material, const K: usize> Solver<M, K> {
     /// Eq. 14: v_p += dt sum_i N_ip a_i.
     fn update_particle_velocities(&mut self) {
         let dt = self.opts.dt;
-        let acc = &self.grid.acc;
-        let sh = &self.shape;
-        for (i, v) in self.p.velocity.iter_mut().enumerate() {
-            let (n, nodes) = (&sh.n[i], &sh.nodes[i]);
-            for a in 0..K {
-                let j = nodes[a] as usize;
-                v[0] += dt * n[a] * acc[j][0];
-                v[1] += dt * n[a] * acc[j][1];
+        let (acc, sh) = (&self.grid.acc, &self.shape);
+        let vel = Shared::new(&mut self.p.velocity);
+        for_chunks(sh.n.len(), |r| {
+            for i in r {
+                let (n, nodes) = (&sh.n[i], &sh.nodes[i]);
+                // SAFETY: particle i belongs to this chunk only.
+                let v = unsafe { vel.get(i) };
+                for a in 0..K {
+                    let j = nodes[a] as usize;
+                    v[0] += dt * n[a] * acc[j][0];
+                    v[1] += dt * n[a] * acc[j][1];
+                }
             }
-        }
+        });
     }
 
     /// Eq. 15: m_i v_i = sum_p m_p N_ip v_p, then the fixities; Eq. 16:
     /// du_i = dt v_i. Also the kinetic energy and the external work.
     fn remap_nodal_velocities(&mut self) -> Result<(), SolveError> {
         let g = &mut self.grid;
-        for &n in &g.active {
-            g.momentum[n as usize] = [0.0; 2];
-        }
-        let p = &self.p;
-        let sh = &self.shape;
-        for i in 0..p.len() {
-            let (m, v) = (p.mass[i], p.velocity[i]);
-            for a in 0..K {
-                let j = sh.nodes[i][a] as usize;
-                let mn = m * sh.n[i][a];
-                g.momentum[j][0] += mn * v[0];
-                g.momentum[j][1] += mn * v[1];
+        {
+            let mom = Shared::new(&mut g.momentum);
+            let active = &g.active;
+            for_chunks(active.len(), |r| {
+                for &n in &active[r] {
+                    // SAFETY: each active node is in one chunk.
+                    unsafe { *mom.get(n as usize) = [0.0; 2] };
+                }
+            });
+            let (p, sh, l) = (&self.p, &self.shape, &self.layout);
+            for slots in &l.by_colour {
+                for_chunks(slots.len(), |r| {
+                    for &slot in &slots[r] {
+                        for &i in l.particles.row(slot as usize) {
+                            let i = i as usize;
+                            let (m, v) = (p.mass[i], p.velocity[i]);
+                            for a in 0..K {
+                                let mn = m * sh.n[i][a];
+                                // SAFETY: as in particle_to_grid.
+                                let mo = unsafe { mom.get(sh.nodes[i][a] as usize) };
+                                mo[0] += mn * v[0];
+                                mo[1] += mn * v[1];
+                            }
+                        }
+                    }
+                });
             }
         }
         let dt = self.opts.dt;
-        let (mut ek, mut work) = (0.0, 0.0);
-        let (mut vmax, mut at) = (0.0f64, 0usize);
-        for &n in &g.active {
-            let n = n as usize;
-            let m = g.mass[n];
-            for d in 0..2 {
-                let v = if m > 0.0 {
-                    g.momentum[n][d] / m * g.free[n][d]
-                } else {
-                    0.0
-                };
-                g.velocity[n][d] = v;
-                g.du[n][d] = dt * v;
-                ek += 0.5 * m * v * v;
-                work += g.f_ext[n][d] * dt * v;
-                if !(v.abs() <= vmax) {
-                    vmax = v.abs();
-                    at = n;
+        let (vel, du) = (Shared::new(&mut g.velocity), Shared::new(&mut g.du));
+        let (active, mass, mom, fe, free) = (&g.active, &g.mass, &g.momentum, &g.f_ext, &g.free);
+        let [ek, work, too_fast] = sum_chunks(active.len(), &mut self.partials, |r| {
+            let (mut ek, mut work, mut fast) = (0.0, 0.0, 0.0);
+            for &n in &active[r] {
+                let n = n as usize;
+                let m = mass[n];
+                // SAFETY: each active node is in one chunk.
+                let (vn, dn) = unsafe { (vel.get(n), du.get(n)) };
+                for d in 0..2 {
+                    let v = if m > 0.0 {
+                        mom[n][d] / m * free[n][d]
+                    } else {
+                        0.0
+                    };
+                    vn[d] = v;
+                    dn[d] = dt * v;
+                    ek += 0.5 * m * v * v;
+                    work += fe[n][d] * dt * v;
+                    if !(v.abs() < MAX_SPEED) {
+                        fast += 1.0;
+                    }
                 }
             }
-        }
+            [ek, work, fast]
+        });
         self.e_kin = ek;
         self.w_ext += work;
-        if !(vmax < MAX_SPEED) {
+        if too_fast > 0.0 {
+            let n = active
+                .iter()
+                .map(|&n| n as usize)
+                .max_by(|&a, &b| {
+                    let s = |n: usize| g.velocity[n][0].hypot(g.velocity[n][1]);
+                    s(a).total_cmp(&s(b))
+                })
+                .expect("active nodes");
             return Err(SolveError::Blowup {
                 step: self.steps,
                 what: format!(
-                    "nodal speed {vmax:.3e} m/s at node {} ({:?}): the time step is too large for this material and mesh",
-                    self.mesh.node_tags[at], self.mesh.nodes[at]
+                    "nodal velocity {:?} m/s at node {} ({:?}): the time step is too large for this material and mesh",
+                    g.velocity[n], self.mesh.node_tags[n], self.mesh.nodes[n]
                 ),
             });
         }
@@ -206,88 +299,141 @@ impl<M: Material, const K: usize> Solver<M, K> {
 
     /// de_p = B_p du and the spin w = (d du_x/dy - d du_y/dx) / 2.
     fn strain_increments(&mut self) {
-        let du = &self.grid.du;
-        let sh = &self.shape;
-        for i in 0..self.de.len() {
-            let (g, nodes) = (&sh.grad[i], &sh.nodes[i]);
-            let mut d = [0.0; 3];
-            let mut w = 0.0;
-            for a in 0..K {
-                let u = du[nodes[a] as usize];
-                d[0] += g[a][0] * u[0];
-                d[1] += g[a][1] * u[1];
-                d[2] += g[a][1] * u[0] + g[a][0] * u[1];
-                w += 0.5 * (g[a][1] * u[0] - g[a][0] * u[1]);
+        let (du, sh) = (&self.grid.du, &self.shape);
+        let (de, spin) = (Shared::new(&mut self.de), Shared::new(&mut self.spin));
+        for_chunks(sh.n.len(), |r| {
+            for i in r {
+                let (g, nodes) = (&sh.grad[i], &sh.nodes[i]);
+                let mut d = [0.0; 3];
+                let mut w = 0.0;
+                for a in 0..K {
+                    let u = du[nodes[a] as usize];
+                    d[0] += g[a][0] * u[0];
+                    d[1] += g[a][1] * u[1];
+                    d[2] += g[a][1] * u[0] + g[a][0] * u[1];
+                    w += 0.5 * (g[a][1] * u[0] - g[a][0] * u[1]);
+                }
+                // SAFETY: particle i belongs to this chunk only.
+                unsafe {
+                    *de.get(i) = d;
+                    *spin.get(i) = w;
+                }
             }
-            self.de[i] = d;
-            self.spin[i] = w;
-        }
+        });
     }
 
     /// The Jaumann rotation (large deformation), then the material update.
     fn update_stress(&mut self) {
         let large = self.opts.mode == Mode::Large;
         let p = &mut self.p;
-        for i in 0..p.len() {
-            let s = &mut p.stress[i];
-            if large {
-                let w = self.spin[i];
-                let (sxx, syy, sxy) = (s[0], s[1], s[2]);
-                s[0] += 2.0 * w * sxy;
-                s[1] -= 2.0 * w * sxy;
-                s[2] += w * (syy - sxx);
+        let (stress, strain, eps_p) = (
+            Shared::new(&mut p.stress),
+            Shared::new(&mut p.strain),
+            Shared::new(&mut p.eps_p),
+        );
+        let (de, spin, mats, material) = (&self.de, &self.spin, &self.materials, &p.material);
+        for_chunks(de.len(), |r| {
+            for i in r {
+                // SAFETY: particle i belongs to this chunk only.
+                let (s, e, ep) = unsafe { (stress.get(i), strain.get(i), eps_p.get(i)) };
+                if large {
+                    let w = spin[i];
+                    let (sxx, syy, sxy) = (s[0], s[1], s[2]);
+                    s[0] += 2.0 * w * sxy;
+                    s[1] -= 2.0 * w * sxy;
+                    s[2] += w * (syy - sxx);
+                }
+                let d = de[i];
+                mats[material[i] as usize].update(s, d, ep);
+                e[0] += d[0];
+                e[1] += d[1];
+                e[2] += d[2];
             }
-            let de = self.de[i];
-            self.materials[p.material[i] as usize].update(s, de, &mut p.eps_p[i]);
-            p.strain[i][0] += de[0];
-            p.strain[i][1] += de[1];
-            p.strain[i][2] += de[2];
-        }
+        });
     }
 
     /// Eq. 16: u_p += sum_i N_ip du_i; in large deformation also x_p, V_p and
-    /// the particle's cell.
+    /// the particle's cell and shape functions.
     fn update_positions(&mut self) -> Result<(), SolveError> {
         let large = self.opts.mode == Mode::Large;
-        let du = &self.grid.du;
-        let mut moved_cell = false;
-        for i in 0..self.p.len() {
-            let (n, nodes) = (&self.shape.n[i], &self.shape.nodes[i]);
-            let mut d = [0.0; 2];
-            for a in 0..K {
-                let u = du[nodes[a] as usize];
-                d[0] += n[a] * u[0];
-                d[1] += n[a] * u[1];
-            }
-            self.u[i][0] += d[0];
-            self.u[i][1] += d[1];
-            if large {
-                let x = &mut self.p.x[i];
-                x[0] += d[0];
-                x[1] += d[1];
-                self.p.volume[i] *= 1.0 + self.de[i][0] + self.de[i][1];
-            }
+        let moved = AtomicBool::new(false);
+        let left = std::sync::Mutex::new(None);
+        {
+            let (du, mesh, de) = (&self.grid.du, &self.mesh, &self.de);
+            let sh = &mut self.shape;
+            let (n_s, grad_s, nodes_s) = (
+                Shared::new(&mut sh.n),
+                Shared::new(&mut sh.grad),
+                Shared::new(&mut sh.nodes),
+            );
+            let p = &mut self.p;
+            let (x, vol, cell, xi) = (
+                Shared::new(&mut p.x),
+                Shared::new(&mut p.volume),
+                Shared::new(&mut p.cell),
+                Shared::new(&mut p.xi),
+            );
+            let u = Shared::new(&mut self.u);
+            let steps = self.steps;
+            for_chunks(de.len(), |r| {
+                for i in r {
+                    // SAFETY: particle i belongs to this chunk only.
+                    let (n, nodes) = unsafe { (n_s.get(i), nodes_s.get(i)) };
+                    let mut d = [0.0; 2];
+                    for a in 0..K {
+                        let dn = du[nodes[a] as usize];
+                        d[0] += n[a] * dn[0];
+                        d[1] += n[a] * dn[1];
+                    }
+                    let ui = unsafe { u.get(i) };
+                    ui[0] += d[0];
+                    ui[1] += d[1];
+                    if !large {
+                        continue;
+                    }
+                    let (xp, c, xip) = unsafe { (x.get(i), cell.get(i), xi.get(i)) };
+                    xp[0] += d[0];
+                    xp[1] += d[1];
+                    unsafe { *vol.get(i) *= 1.0 + de[i][0] + de[i][1] };
+                    match locate::natural(mesh, *c as usize, *xp) {
+                        Some(new) => *xip = new,
+                        None => match locate::find_cell(mesh, *c, *xp) {
+                            Some((nc, new)) => {
+                                *c = nc;
+                                *xip = new;
+                                moved.store(true, Ordering::Relaxed);
+                            }
+                            None => {
+                                let mut l = left.lock().expect("no panics hold this lock");
+                                // the lowest particle index, whatever the chunk order
+                                if l.as_ref().is_none_or(|&(j, _)| i < j) {
+                                    *l = Some((i, *xp));
+                                }
+                                continue;
+                            }
+                        },
+                    }
+                    let (nn, g) = locate::shape_at(mesh, *c as usize, *xip);
+                    let conn = mesh.cells[*c as usize];
+                    let k = mesh.kinds[*c as usize].nodes();
+                    let mut nodes_new = [conn[0]; 4];
+                    nodes_new[..k].copy_from_slice(&conn[..k]);
+                    *n = nn;
+                    unsafe { *grad_s.get(i) = g };
+                    *nodes = nodes_new;
+                }
+                let _ = steps;
+            });
+        }
+        if let Some((particle, x)) = left.into_inner().expect("no panics hold this lock") {
+            return Err(SolveError::LeftMesh {
+                particle,
+                x,
+                step: self.steps,
+            });
         }
         if large {
-            for i in 0..self.p.len() {
-                let c = self.p.cell[i];
-                let x = self.p.x[i];
-                if let Some(xi) = locate::natural(&self.mesh, c as usize, x) {
-                    self.p.xi[i] = xi;
-                } else {
-                    let (nc, xi) =
-                        locate::find_cell(&self.mesh, c, x).ok_or(SolveError::LeftMesh {
-                            particle: i,
-                            x,
-                            step: self.steps,
-                        })?;
-                    self.p.cell[i] = nc;
-                    self.p.xi[i] = xi;
-                    moved_cell = true;
-                }
-                self.refresh_shape(i);
-            }
-            if moved_cell {
+            if moved.load(Ordering::Relaxed) {
                 self.refresh_active();
             }
             self.refresh_load_points()?;

@@ -1,0 +1,156 @@
+//! Deterministic data parallelism for the time step.
+//!
+//! Work is cut into fixed chunks whatever the thread count, and sums are
+//! added chunk by chunk in order, so 1 and 2 threads give the same bits.
+//! Small problems run the same chunks inline, without rayon's overhead.
+
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// Items per chunk: large enough that a chunk outweighs rayon's dispatch.
+pub const CHUNK: usize = 4096;
+
+/// Run `f` over `0..n` in chunks, in parallel when there is more than one.
+#[inline]
+pub fn for_chunks(n: usize, f: impl Fn(Range<usize>) + Sync) {
+    if n <= CHUNK {
+        f(0..n);
+    } else {
+        (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .for_each(|k| f(k * CHUNK..((k + 1) * CHUNK).min(n)));
+    }
+}
+
+/// Like [`for_chunks`], summing `f`'s `N` values per chunk into `partials`
+/// (kept between calls: no allocation per step) and then in chunk order.
+#[inline]
+pub fn sum_chunks<const N: usize>(
+    n: usize,
+    partials: &mut Vec<[f64; N]>,
+    f: impl Fn(Range<usize>) -> [f64; N] + Sync,
+) -> [f64; N] {
+    if n <= CHUNK {
+        return f(0..n);
+    }
+    let chunks = n.div_ceil(CHUNK);
+    partials.resize(chunks, [0.0; N]);
+    partials[..chunks]
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(k, out)| *out = f(k * CHUNK..((k + 1) * CHUNK).min(n)));
+    let mut total = [0.0; N];
+    for p in &partials[..chunks] {
+        for d in 0..N {
+            total[d] += p[d];
+        }
+    }
+    total
+}
+
+/// A slice that chunks of a parallel loop write to at indices no other chunk
+/// touches: particles of its own range, or the nodes of cells of one colour.
+#[derive(Clone, Copy)]
+pub struct Shared<T> {
+    ptr: *mut T,
+    len: usize,
+}
+
+// SAFETY: `Shared` is only used where the callers guarantee disjoint writes
+// (see `get`), so sending the pointer between threads is sound.
+unsafe impl<T: Send> Send for Shared<T> {}
+unsafe impl<T: Send> Sync for Shared<T> {}
+
+impl<T> Shared<T> {
+    pub fn new(s: &mut [T]) -> Self {
+        Shared {
+            ptr: s.as_mut_ptr(),
+            len: s.len(),
+        }
+    }
+
+    /// # Safety
+    /// No two threads may access index `i` at once, and the slice must outlive
+    /// the loop.
+    #[inline]
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn get(&self, i: usize) -> &mut T {
+        assert!(i < self.len);
+        // SAFETY: in bounds (checked), exclusive by the caller's contract.
+        unsafe { &mut *self.ptr.add(i) }
+    }
+}
+
+/// Colour the cells so that no two cells of one colour share a node
+/// (greedy, in cell order): the scatter to the nodes of one colour's cells
+/// then needs no atomics and no locks.
+pub fn colour_cells(
+    cells: &[[u32; 4]],
+    kinds: &[crate::mesh::CellKind],
+    node_cells: &crate::mesh::Csr,
+) -> Vec<u8> {
+    let mut colour = vec![u8::MAX; cells.len()];
+    for c in 0..cells.len() {
+        let mut used = 0u64;
+        for &n in &cells[c][..kinds[c].nodes()] {
+            for &o in node_cells.row(n as usize) {
+                let k = colour[o as usize];
+                if k != u8::MAX {
+                    used |= 1 << k;
+                }
+            }
+        }
+        let k = (!used).trailing_zeros();
+        assert!(k < 64, "more than 64 colours: a node with over 63 cells");
+        colour[c] = k as u8;
+    }
+    colour
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::CellKind;
+    use crate::mesh::block::Block;
+
+    #[test]
+    fn no_two_cells_of_a_colour_share_a_node() {
+        for cells in [CellKind::Quad4, CellKind::Tri3] {
+            let m = Block {
+                cells,
+                ..Default::default()
+            }
+            .mesh()
+            .unwrap();
+            let col = colour_cells(&m.cells, &m.kinds, &m.node_cells);
+            for n in 0..m.n_nodes() {
+                let mut seen = 0u64;
+                for &c in m.node_cells.row(n) {
+                    let bit = 1u64 << col[c as usize];
+                    assert_eq!(seen & bit, 0, "node {n}");
+                    seen |= bit;
+                }
+            }
+            let max = *col.iter().max().unwrap();
+            assert!(max < 8, "{max} colours");
+        }
+    }
+
+    #[test]
+    fn chunked_sums_do_not_depend_on_the_pool() {
+        let v: Vec<f64> = (0..50_000).map(|i| (i as f64).sin() * 1e3).collect();
+        let sum = |pool: &rayon::ThreadPool| {
+            let mut partials = Vec::new();
+            pool.install(|| sum_chunks::<1>(v.len(), &mut partials, |r| [v[r].iter().sum()]))
+        };
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        assert_eq!(sum(&one)[0].to_bits(), sum(&two)[0].to_bits());
+    }
+}
