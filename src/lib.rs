@@ -9,6 +9,7 @@
 // Index loops read like the equations; `!(x > 0.0)` deliberately catches NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod bench;
 pub mod case;
 pub mod error;
 pub mod material;

@@ -49,6 +49,24 @@ enum Command {
         #[arg(long)]
         print_case: bool,
     },
+    /// Particle-steps per second of the time step, no output written.
+    Bench {
+        /// Particle counts.
+        #[arg(long, value_delimiter = ',', default_values_t = [10_000usize, 100_000, 1_000_000])]
+        particles: Vec<usize>,
+        /// Thread counts.
+        #[arg(long, value_delimiter = ',', default_values_t = [1usize, 2])]
+        threads: Vec<usize>,
+        /// Cases: column, footing-quad, footing-tri.
+        #[arg(long, value_delimiter = ',', default_values_t = ["column".to_string(), "footing-quad".to_string(), "footing-tri".to_string()])]
+        cases: Vec<String>,
+        /// Seconds of stepping per measurement.
+        #[arg(long, default_value_t = 2.0)]
+        seconds: f64,
+        /// Also measure the column on a mesh this many times larger, the rest empty.
+        #[arg(long)]
+        empty: Option<f64>,
+    },
     /// Seed material points in every cell of a mesh.
     #[command(after_help = format!("Supported particles per cell: {}", seed::SUPPORTED))]
     Seed {
@@ -128,6 +146,44 @@ fn run(cli: Cli) -> Result<()> {
                     case_path.display(),
                     out.display()
                 );
+            }
+        }
+        Command::Bench {
+            particles,
+            threads,
+            cases,
+            seconds,
+            empty,
+        } => {
+            for c in &cases {
+                if !["column", "footing-quad", "footing-tri"].contains(&c.as_str()) {
+                    bail!(
+                        "--cases: unknown case {c:?}; cases are column, footing-quad, footing-tri"
+                    );
+                }
+            }
+            println!(
+                "{:<34} {:>9} {:>7} {:>7} {:>14}   p2g  grid   g2p stress reloc",
+                "case", "particles", "threads", "steps", "particle-steps/s"
+            );
+            let mut runs: Vec<(String, usize, f64)> = Vec::new();
+            for c in &cases {
+                for &n in &particles {
+                    runs.push((c.clone(), n, 1.0));
+                    if let (Some(f), "column") = (empty, c.as_str()) {
+                        runs.push((c.clone(), n, f));
+                    }
+                }
+            }
+            for (c, n, f) in runs {
+                for &t in &threads {
+                    let r = mpm::bench::bench(&c, n, t, seconds, f);
+                    let s = r.shares.map(|x| format!("{:>5.0}%", 100.0 * x)).join("");
+                    println!(
+                        "{:<34} {:>9} {:>7} {:>7} {:>14.3e} {s}",
+                        r.case, r.particles, r.threads, r.steps, r.particle_steps_per_second
+                    );
+                }
             }
         }
         Command::Mesh { file, json, output } => {

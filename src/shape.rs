@@ -21,6 +21,12 @@ pub trait Shape: Copy + Send + Sync + 'static {
     /// Natural coordinates of `p`, or `None` when `p` is outside the cell.
     fn natural(corners: &Corners, p: [f64; 2]) -> Option<[f64; 2]>;
 
+    /// The same, starting an iterative inverse from `guess` (a moving
+    /// particle's previous natural coordinates).
+    fn natural_near(corners: &Corners, p: [f64; 2], _guess: [f64; 2]) -> Option<[f64; 2]> {
+        Self::natural(corners, p)
+    }
+
     /// Physical point at natural coordinates `xi`.
     fn point(corners: &Corners, xi: [f64; 2]) -> [f64; 2] {
         let n = Self::n(xi);
@@ -106,14 +112,19 @@ impl Shape for Tri3 {
 }
 
 impl Quad4 {
-    /// Newton iterations for the inverse bilinear map, from the centre.
-    /// Converges for any convex quad and any point inside it.
-    fn newton(c: &Corners, p: [f64; 2]) -> Option<[f64; 2]> {
+    /// Newton iterations for the inverse bilinear map from `xi`. Converges for
+    /// any convex quad and any point inside it; from the previous natural
+    /// coordinates of a moving particle it takes one or two iterations.
+    fn newton(c: &Corners, p: [f64; 2], mut xi: [f64; 2]) -> Option<[f64; 2]> {
+        // Stop at 1e-12 of the cell size, well above the rounding of
+        // coordinates far from the origin (which would never let it finish).
         let scale = (c[2][0] - c[0][0]).abs() + (c[2][1] - c[0][1]).abs();
-        let mut xi = [0.0, 0.0];
         for _ in 0..30 {
             let x = Self::point(c, xi);
             let r = [p[0] - x[0], p[1] - x[1]];
+            if r[0].abs() + r[1].abs() <= 1e-12 * scale {
+                return Some(xi);
+            }
             let j = Self::jacobian(c, xi);
             let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
             if det.abs() < f64::MIN_POSITIVE {
@@ -125,14 +136,23 @@ impl Quad4 {
             ];
             xi[0] += d[0];
             xi[1] += d[1];
-            if r[0].abs() + r[1].abs() <= 1e-14 * scale && d[0].abs() + d[1].abs() < 1e-13 {
-                return Some(xi);
-            }
-            if (d[0].abs() + d[1].abs()) < 1e-15 {
+            if (d[0].abs() + d[1].abs()) < 1e-13 {
                 return Some(xi);
             }
         }
         Some(xi)
+    }
+
+    /// Whether `p` is inside the convex counter-clockwise cell (edges count).
+    fn inside(c: &Corners, p: [f64; 2]) -> bool {
+        let size = (c[2][0] - c[0][0]).hypot(c[2][1] - c[0][1])
+            + (c[3][0] - c[1][0]).hypot(c[3][1] - c[1][1]);
+        (0..4).all(|a| {
+            let b = (a + 1) % 4;
+            let (ex, ey) = (c[b][0] - c[a][0], c[b][1] - c[a][1]);
+            let cross = ex * (p[1] - c[a][1]) - ey * (p[0] - c[a][0]);
+            cross >= -INSIDE_TOL * size * ex.hypot(ey)
+        })
     }
 }
 
@@ -166,17 +186,25 @@ impl Shape for Quad4 {
     /// counter-clockwise cell), so it holds on distorted cells where Newton
     /// alone could converge to a spurious root outside [-1, 1]^2.
     fn natural(c: &Corners, p: [f64; 2]) -> Option<[f64; 2]> {
-        let size = (c[2][0] - c[0][0]).hypot(c[2][1] - c[0][1])
-            + (c[3][0] - c[1][0]).hypot(c[3][1] - c[1][1]);
-        for a in 0..4 {
-            let b = (a + 1) % 4;
-            let (ex, ey) = (c[b][0] - c[a][0], c[b][1] - c[a][1]);
-            let cross = ex * (p[1] - c[a][1]) - ey * (p[0] - c[a][0]);
-            if cross < -INSIDE_TOL * size * ex.hypot(ey) {
-                return None;
+        if !Self::inside(c, p) {
+            return None;
+        }
+        let xi = Self::newton(c, p, Self::CENTRE)?;
+        Some([xi[0].clamp(-1.0, 1.0), xi[1].clamp(-1.0, 1.0)])
+    }
+
+    fn natural_near(c: &Corners, p: [f64; 2], guess: [f64; 2]) -> Option<[f64; 2]> {
+        // A convex quad's bilinear map is one-to-one on [-1, 1]^2: a root
+        // inside the square is the answer, and no geometric test is needed.
+        if let Some(xi) = Self::newton(c, p, guess) {
+            if xi[0].abs() <= 1.0 && xi[1].abs() <= 1.0 {
+                return Some(xi);
             }
         }
-        let xi = Self::newton(c, p)?;
+        if !Self::inside(c, p) {
+            return None;
+        }
+        let xi = Self::newton(c, p, Self::CENTRE)?;
         Some([xi[0].clamp(-1.0, 1.0), xi[1].clamp(-1.0, 1.0)])
     }
 }

@@ -14,6 +14,16 @@ pub fn natural(mesh: &Mesh, c: usize, x: [f64; 2]) -> Option<[f64; 2]> {
     }
 }
 
+/// Natural coordinates of `x` in cell `c` if inside, from a guess.
+#[inline]
+pub fn natural_near(mesh: &Mesh, c: usize, x: [f64; 2], guess: [f64; 2]) -> Option<[f64; 2]> {
+    let corners = mesh.corners(c);
+    match mesh.kinds[c] {
+        CellKind::Tri3 => Tri3::natural(&corners, x),
+        CellKind::Quad4 => Quad4::natural_near(&corners, x, guess),
+    }
+}
+
 /// N and dN/dx of cell `c` at natural coordinates `xi`.
 #[inline]
 pub fn shape_at(mesh: &Mesh, c: usize, xi: [f64; 2]) -> ([f64; 4], [[f64; 2]; 4]) {

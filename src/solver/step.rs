@@ -395,7 +395,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     xp[0] += d[0];
                     xp[1] += d[1];
                     unsafe { *vol.get(i) *= 1.0 + de[i][0] + de[i][1] };
-                    match locate::natural(mesh, *c as usize, *xp) {
+                    match locate::natural_near(mesh, *c as usize, *xp, *xip) {
                         Some(new) => *xip = new,
                         None => match locate::find_cell(mesh, *c, *xp) {
                             Some((nc, new)) => {
