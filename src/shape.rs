@@ -196,10 +196,11 @@ impl Shape for Quad4 {
     fn natural_near(c: &Corners, p: [f64; 2], guess: [f64; 2]) -> Option<[f64; 2]> {
         // A convex quad's bilinear map is one-to-one on [-1, 1]^2: a root
         // inside the square is the answer, and no geometric test is needed.
-        if let Some(xi) = Self::newton(c, p, guess) {
-            if xi[0].abs() <= 1.0 && xi[1].abs() <= 1.0 {
-                return Some(xi);
-            }
+        if let Some(xi) = Self::newton(c, p, guess)
+            && xi[0].abs() <= 1.0
+            && xi[1].abs() <= 1.0
+        {
+            return Some(xi);
         }
         if !Self::inside(c, p) {
             return None;
