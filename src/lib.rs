@@ -16,6 +16,7 @@ pub mod material;
 pub mod mesh;
 pub mod output;
 pub mod particles;
+pub mod plot;
 pub mod run;
 pub mod seed;
 pub mod shape;

@@ -49,6 +49,21 @@ enum Command {
         #[arg(long)]
         print_case: bool,
     },
+    /// Draw the load-displacement curves of run folders to a PNG.
+    Plot {
+        /// Run output folders (each with load_displacement.csv).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// The PNG to write [default: <first run>/load_displacement.png].
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Title of the plot.
+        #[arg(long, default_value = "strip footing: load against settlement")]
+        title: String,
+        /// Settlement axis up to this, m (a zoom).
+        #[arg(long)]
+        xmax: Option<f64>,
+    },
     /// Particle-steps per second of the time step, no output written.
     Bench {
         /// Particle counts.
@@ -137,9 +152,23 @@ fn run(cli: Cli) -> Result<()> {
                 out: out.clone(),
                 progress: !quiet,
             };
+            // Ctrl-C or SIGTERM: stop at the next check, write a last frame and
+            // a summary saying so; a second signal ends the process at once.
+            let _ = ctrlc::set_handler(|| {
+                if mpm::output::run::INTERRUPTED.swap(true, std::sync::atomic::Ordering::Relaxed) {
+                    std::process::exit(130);
+                }
+            });
             let summary = mpm::run::run(&c, &case_path, &opts)?;
             print!("{}", summary.text());
             println!("output in {}", out.display());
+            if summary.stop == mpm::solver::quasi_static::Stop::Interrupted {
+                eprintln!(
+                    "interrupted: the output so far, a last frame and the summary are in {}",
+                    out.display()
+                );
+                std::process::exit(130);
+            }
             if let mpm::solver::quasi_static::Stop::Error { message } = &summary.stop {
                 bail!(
                     "{}: {message} (output so far is in {})",
@@ -147,6 +176,22 @@ fn run(cli: Cli) -> Result<()> {
                     out.display()
                 );
             }
+        }
+        Command::Plot {
+            runs,
+            output,
+            title,
+            xmax,
+        } => {
+            let curves = runs
+                .iter()
+                .map(|r| mpm::plot::read_curve(r))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(anyhow::Error::msg)?;
+            let out = output.unwrap_or_else(|| runs[0].join("load_displacement.png"));
+            mpm::plot::plot(&curves, &title, xmax, &out)
+                .with_context(|| format!("{}: cannot write", out.display()))?;
+            println!("wrote {}", out.display());
         }
         Command::Bench {
             particles,

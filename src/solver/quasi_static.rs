@@ -4,8 +4,10 @@
 use super::{Grid, SolveError, Solver};
 use crate::material::Material;
 use crate::mesh::Mesh;
+use crate::output::run::INTERRUPTED;
 use crate::particles::Particles;
 use serde::Serialize;
+use std::sync::atomic::Ordering;
 
 /// One load step's outcome: a row of `load_displacement.csv`.
 #[derive(Clone, Debug, Serialize)]
@@ -88,6 +90,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
             if fe < ftol && ee < etol {
                 return Ok((true, k, fe, ee));
             }
+            if k % 256 == 0 && INTERRUPTED.load(Ordering::Relaxed) {
+                return Ok((false, k, fe, ee));
+            }
         }
         Ok((false, max_steps, fe, ee))
     }
@@ -136,6 +141,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
             let rec = record(self, 0, r);
             obs.load_step(&self.view(), &rec)?;
             records.push(rec);
+            if obs.interrupted() {
+                return Ok((records, Stop::Interrupted));
+            }
             if !r.0 {
                 return Ok((records, Stop::GravityNotConverged));
             }
@@ -163,6 +171,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
             obs.load_step(&self.view(), &rec)?;
             let settlement = rec.settlement;
             records.push(rec);
+            if obs.interrupted() {
+                return Ok((records, Stop::Interrupted));
+            }
             if !r.0 {
                 return Ok((
                     records,
@@ -175,9 +186,6 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 && settlement > limit
             {
                 return Ok((records, Stop::Settlement { limit }));
-            }
-            if obs.interrupted() {
-                return Ok((records, Stop::Interrupted));
             }
         }
         Ok((records, Stop::MaxLoad))
