@@ -164,18 +164,18 @@ pub fn plot(curves: &[Curve], title: &str, xmax: Option<f64>, path: &Path) -> st
         let style = PrimitiveStyle::with_stroke(colour, 2);
         let mut prev: Option<(f64, f64)> = Some((0.0, 0.0));
         for &(x, y) in &curve.points {
-            if let Some((px, py)) = prev {
-                if px <= x1 {
-                    // clip the segment at the zoom edge
-                    let (cx, cy) = if x > x1 {
-                        (x1, py + (y - py) * (x1 - px) / (x - px))
-                    } else {
-                        (x, y)
-                    };
-                    let _ = Line::new(Point::new(sx(px), sy(py)), Point::new(sx(cx), sy(cy)))
-                        .into_styled(style)
-                        .draw(&mut c);
-                }
+            if let Some((px, py)) = prev
+                && px <= x1
+            {
+                // clip the segment at the zoom edge
+                let (cx, cy) = if x > x1 {
+                    (x1, py + (y - py) * (x1 - px) / (x - px))
+                } else {
+                    (x, y)
+                };
+                let _ = Line::new(Point::new(sx(px), sy(py)), Point::new(sx(cx), sy(cy)))
+                    .into_styled(style)
+                    .draw(&mut c);
             }
             prev = Some((x, y));
         }
