@@ -268,8 +268,12 @@ impl Case {
         let text = std::fs::read_to_string(file)
             .map_err(|e| InputError::new(file, format!("cannot read: {e}")))?;
         let mut case = Case::parse(file, &text, overrides)?;
+        // A mesh file from the case is relative to it; one from --set, to
+        // where the user is.
+        let from_set = overrides.iter().any(|o| o.trim_start().starts_with("mesh.file"));
         if let Some(f) = &case.mesh.file
             && f.is_relative()
+            && !from_set
         {
             let dir = file.parent().unwrap_or(Path::new("."));
             case.mesh.file = Some(dir.join(f));
@@ -527,7 +531,20 @@ fn apply_override(table: &mut toml::Table, o: &str) -> Result<(), String> {
             .as_table_mut()
             .ok_or(format!("{k} is not a table"))?;
     }
-    t.insert(keys[keys.len() - 1].to_string(), value);
+    let last = keys[keys.len() - 1];
+    // A mesh is a file or a block: choosing one drops the other.
+    if keys.len() == 2 && keys[0] == "mesh" {
+        match last {
+            "file" => {
+                t.remove("block");
+            }
+            "block" => {
+                t.remove("file");
+            }
+            _ => {}
+        }
+    }
+    t.insert(last.to_string(), value);
     Ok(())
 }
 

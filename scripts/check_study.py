@@ -1,0 +1,41 @@
+#!/usr/bin/env python3
+"""CI's check of a study's output: a CSV row per case with finite numbers,
+and non-empty PNGs.
+
+    python3 scripts/check_study.py results/refine/refine.csv 4 results/refine/refine.png ...
+"""
+import csv
+import math
+import os
+import sys
+
+
+def main():
+    path, rows_wanted, pngs = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
+    rows = list(csv.DictReader(open(path)))
+    fails = []
+    if len(rows) != rows_wanted:
+        fails.append(f"{path}: {len(rows)} rows, wanted {rows_wanted}")
+    for k, r in enumerate(rows):
+        for key in ("qu_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s"):
+            try:
+                v = float(r[key])
+            except (KeyError, ValueError):
+                fails.append(f"{path} row {k + 1}: {key} = {r.get(key)!r} is not a number ({r.get('status')})")
+                continue
+            if not math.isfinite(v):
+                fails.append(f"{path} row {k + 1}: {key} = {v}")
+    for p in pngs:
+        if not os.path.isfile(p) or os.path.getsize(p) < 1000:
+            fails.append(f"{p}: missing or empty")
+        elif open(p, "rb").read(8) != b"\x89PNG\r\n\x1a\n":
+            fails.append(f"{p}: not a PNG")
+    for f in fails:
+        print("FAIL:", f)
+    checks = 1 + len(rows) + len(pngs)
+    print(f"{checks - min(len(fails), checks)} passed, {min(len(fails), checks)} failed")
+    sys.exit(1 if fails else 0)
+
+
+if __name__ == "__main__":
+    main()

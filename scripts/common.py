@@ -1,0 +1,135 @@
+"""Shared by the study scripts: a venv of their own, the mpm binary, runs."""
+import csv
+import hashlib
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, ".."))
+MPM = os.path.join(ROOT, "target", "release", "mpm")
+PI2 = math.pi + 2.0
+
+
+def ensure_venv():
+    """Re-run this script inside target/venv (or $MPM_VENV) with scripts/requirements.txt."""
+    if sys.prefix != sys.base_prefix:
+        return
+    venv = os.environ.get("MPM_VENV", os.path.join(ROOT, "target", "venv"))
+    py = os.path.join(venv, "bin", "python")
+    req = os.path.join(HERE, "requirements.txt")
+    stamp = os.path.join(venv, ".requirements-" + hashlib.sha1(open(req, "rb").read()).hexdigest()[:12])
+    if not os.path.exists(py):
+        print(f"creating the venv {venv}", flush=True)
+        subprocess.check_call([sys.executable, "-m", "venv", venv])
+    if not os.path.exists(stamp):
+        print("installing scripts/requirements.txt", flush=True)
+        subprocess.check_call([py, "-m", "pip", "install", "-q", "--disable-pip-version-check", "-r", req])
+        open(stamp, "w").close()
+    os.execv(py, [py] + sys.argv)
+
+
+def build():
+    subprocess.check_call(["cargo", "build", "--release", "--quiet"], cwd=ROOT)
+
+
+def run(name, out_dir, case=None, sets=(), threads=1):
+    """`mpm run`; returns the summary (or a failure record) with the wall time."""
+    out = os.path.join(out_dir, name)
+    cmd = [MPM, "run", "-q"] + ([case] if case else [])
+    for s in list(sets) + [f"solver.threads={threads}"]:
+        cmd += ["--set", s]
+    cmd += ["--out", out]
+    t = time.perf_counter()
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.perf_counter() - t
+    summary_path = os.path.join(out, "summary.json")
+    if os.path.exists(summary_path):
+        s = json.load(open(summary_path))
+    else:
+        s = {}
+    s["name"], s["out"], s["wall"], s["returncode"] = name, out, wall, r.returncode
+    if r.returncode != 0 or not s.get("qu_over_c"):
+        s["failure"] = (r.stderr.strip().splitlines() or ["no ultimate load reached"])[-1]
+    return s
+
+
+def run_all(jobs, specs):
+    """Run (name, out_dir, case, sets) specs, `jobs` at a time, printing progress."""
+    results = [None] * len(specs)
+    threads = 1 if jobs > 1 else 0
+
+    def one(k):
+        name, out_dir, case, sets = specs[k]
+        print(f"[{k + 1}/{len(specs)}] {name} ...", flush=True)
+        r = run(name, out_dir, case, sets, threads)
+        q = r.get("qu_over_c")
+        msg = f"q_u/c = {q:.4f} ({100 * (q / PI2 - 1):+.2f}%)" if q else f"FAILED: {r.get('failure')}"
+        print(f"[{k + 1}/{len(specs)}] {name}: {msg}, {r['wall']:.1f} s", flush=True)
+        results[k] = r
+
+    with ThreadPoolExecutor(max_workers=jobs) as ex:
+        list(ex.map(one, range(len(specs))))
+    return results
+
+
+def curve(out):
+    """(settlement, q/c) of a run folder's load steps."""
+    path = os.path.join(out, "load_displacement.csv")
+    if not os.path.exists(path):
+        return [], []
+    rows = [r for r in csv.DictReader(open(path)) if int(r["load_step"]) > 0]
+    return [float(r["settlement_m"]) for r in rows], [float(r["q_over_c"]) for r in rows]
+
+
+def plot_curves(runs, path, title, xmax=None, labels=None):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4.8), dpi=110)
+    for k, r in enumerate(runs):
+        s, q = curve(r["out"])
+        if s:
+            label = labels[k] if labels else r["name"]
+            ax.plot([0] + s, [0] + q, label=label, lw=1.5)
+    ax.axhline(PI2, color="k", ls="--", lw=1, label="π + 2 (Prandtl, Hill)")
+    ax.set_xlabel("settlement of the monitored point (m)")
+    ax.set_ylabel("q / c")
+    if xmax:
+        ax.set_xlim(0, xmax)
+    else:
+        ax.set_xlim(left=0)
+    ax.set_ylim(0, 7.5)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def write_csv(path, rows, fields):
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow(r)
+
+
+def describe(r):
+    """The table fields of a run."""
+    q = r.get("qu_over_c")
+    steps = r.get("time_steps")
+    return {
+        "particles": r.get("particles", ""),
+        "qu_over_c": f"{q:.4f}" if q else "",
+        "error": f"{q / PI2 - 1:+.4f}" if q else "",
+        "wall_s": f"{r['wall']:.2f}",
+        "time_steps": steps if steps is not None else "",
+        "particle_steps_per_s": f"{r['particle_steps_per_second']:.3e}" if r.get("particle_steps_per_second") else "",
+        "status": r.get("failure", "ok"),
+    }

@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""Every run of the paper's table, drawn as the paper draws it.
+
+    python3 scripts/paper.py [--jobs 2] [--only fig3 fig4] [--out results]
+
+Runs cases/footing-fig*.toml (and their variants: Fig. 3 with and without
+EVS) and writes, in --out (default results/):
+  paper.csv                   every run: q_u/c, error against pi + 2, wall time, steps
+  fig3.png fig4.png fig6.png  load-displacement curves, q/c against settlement, with pi + 2
+  fig9.png fig10.png          particles per cell; fig10 zooms on settlements of 0 to 0.15 m
+  fig7-displacement.png       particles of the 0.5 m quad run (Fig. 6) at failure,
+  fig8-eps_p.png              coloured by total displacement and by equivalent plastic
+                              strain, rendered with pyvista off-screen from the VTU output
+"""
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
+common.ensure_venv()
+
+CASES = os.path.join(common.ROOT, "cases")
+OFF = ["output.particles=false", "output.grid=false"]
+
+# figure -> [(run name, case file, overrides, legend)]
+FIGURES = {
+    "fig3": [
+        ("fig3-0.5-evs", "footing-fig3-tri-0.5.toml", OFF, "0.5 m, EVS"),
+        ("fig3-0.5-noevs", "footing-fig3-tri-0.5.toml", OFF + ["solver.evs=false"], "0.5 m, no EVS"),
+        ("fig3-0.2-evs", "footing-fig3-tri-0.2.toml", OFF, "0.2 m, EVS"),
+        ("fig3-0.2-noevs", "footing-fig3-tri-0.2.toml", OFF + ["solver.evs=false"], "0.2 m, no EVS"),
+    ],
+    "fig4": [
+        ("fig4-small-particles", "footing-fig4-small-particles.toml", OFF, "small strain, load on particles"),
+        ("fig4-small-nodes", "footing-fig4-small-nodes.toml", OFF, "small strain, load on nodes"),
+        ("fig4-large-particles", "footing-fig4-large-particles.toml", OFF, "positions updated, load on particles"),
+        ("fig4-large-nodes", "footing-fig4-large-nodes.toml", OFF, "positions updated, load on nodes"),
+    ],
+    "fig6": [
+        ("fig6-quad-1.0", "footing-fig6-quad-1.0.toml", OFF, "regular 1.0 m quads"),
+        ("fig6-quad-0.5", "footing-fig6-quad-0.5.toml", ["output.grid=false", "output.every=50"], "regular 0.5 m quads"),
+        ("fig6-tri", "footing-fig6-tri.toml", OFF, "unstructured 0.5 m triangles"),
+    ],
+    "fig9": [
+        ("fig9-ppc1", "footing-fig9-ppc1.toml", OFF, "1 particle per cell"),
+        ("fig9-ppc4", "footing-fig9-ppc4.toml", OFF, "4 particles per cell"),
+        ("fig9-ppc10", "footing-fig9-ppc10.toml", OFF, "10 particles per cell"),
+    ],
+}
+TITLES = {
+    "fig3": "Fig. 3: small strain, 1 particle per cell: EVS against locking",
+    "fig4": "Fig. 4: load on particles or nodes; positions updated or not",
+    "fig6": "Fig. 6: three meshes, 4 particles per cell, self-weight first",
+    "fig9": "Fig. 9: regular 1.0 m triangles, particles per cell",
+}
+
+
+def render(run_dir, out_dir):
+    """Fig. 7 and 8: the last particle frame, coloured by |u| and by eps_p."""
+    import pyvista as pv
+    pv.OFF_SCREEN = True
+    reader = pv.get_reader(os.path.join(run_dir, "particles.pvd"))
+    reader.set_active_time_value(reader.time_values[-1])
+    p = reader.read()[0]
+    u = p.point_data["displacement"]
+    p.point_data["|u| (m)"] = (u ** 2).sum(axis=1) ** 0.5
+    q = reader.time_values[-1]
+    for field, name, zoom in (("|u| (m)", "fig7-displacement.png", None), ("eps_p", "fig8-eps_p.png", (0, 3.0, 2.5, 5.5))):
+        pl = pv.Plotter(off_screen=True, window_size=(900, 700))
+        pts = p
+        if zoom:
+            x0, x1, y0, y1 = zoom
+            pts = p.extract_points((p.points[:, 0] >= x0) & (p.points[:, 0] <= x1) & (p.points[:, 1] >= y0) & (p.points[:, 1] <= y1), adjacent_cells=False)
+        pl.add_mesh(pts, scalars=field, render_points_as_spheres=True, point_size=9 if zoom else 6, cmap="viridis",
+                    scalar_bar_args={"title": field, "vertical": True})
+        pl.view_xy()
+        pl.add_text(f"{'total displacement' if not zoom else 'equivalent plastic strain, below the footing'} at q = {q:.0f} kPa", font_size=10)
+        pl.screenshot(os.path.join(out_dir, name))
+        pl.close()
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--only", nargs="+", choices=list(FIGURES), default=list(FIGURES))
+    ap.add_argument("--set", action="append", default=[], help="more overrides for every run, key=value")
+    ap.add_argument("--out", default=os.path.join(common.ROOT, "results"))
+    a = ap.parse_args()
+    runs_dir = os.path.join(a.out, "runs")
+    os.makedirs(runs_dir, exist_ok=True)
+    common.build()
+    specs, index = [], []
+    for fig in a.only:
+        for name, case, sets, legend in FIGURES[fig]:
+            specs.append((name, runs_dir, os.path.join(CASES, case), sets + a.set))
+            index.append((fig, name, case, legend))
+    results = common.run_all(a.jobs, specs)
+    rows = [{"figure": fig, "run": name, "case": case, **common.describe(r)} for (fig, name, case, _), r in zip(index, results)]
+    common.write_csv(os.path.join(a.out, "paper.csv"), rows, ["figure", "run", "case", "particles", "qu_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s", "status"])
+    for fig in a.only:
+        sel = [(r, legend) for (f, _, _, legend), r in zip(index, results) if f == fig]
+        runs, labels = [r for r, _ in sel], [lab for _, lab in sel]
+        common.plot_curves(runs, os.path.join(a.out, f"{fig}.png"), TITLES[fig], labels=labels)
+        if fig == "fig9":
+            common.plot_curves(runs, os.path.join(a.out, "fig10.png"), "Fig. 10: Fig. 9 for settlements of 0 to 0.15 m", xmax=0.15, labels=labels)
+        if fig == "fig6":
+            run = next(r for r in runs if r["name"] == "fig6-quad-0.5")
+            if os.path.exists(os.path.join(run["out"], "particles.pvd")):
+                render(run["out"], a.out)
+    print(open(os.path.join(a.out, "paper.csv")).read())
+    print("wrote", a.out)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Mesh-refinement study of the strip footing: run time against error.
+
+    python3 scripts/refine.py                          # 1.0 0.5 0.25 0.2 0.1 m, quads and triangles
+    python3 scripts/refine.py --sizes 1.0 0.5 --jobs 2 # the short version CI runs
+    python3 scripts/refine.py --no-evs --mode small --ppc 1 --cells tri
+
+Meshes come from Gmsh (meshes/footing-*.geo at each size); each is run with
+the default case (self-weight, then the footing load on the particles) and
+the options given. Writes, in --out (default results/refine):
+  refine.csv             cell size, type, ppc, particles, q_u/c, error against pi + 2,
+                         wall time, time steps, particle-steps per second
+  refine.png             error against wall time, log-log, a line per cell type
+  load_displacement.png  every curve, with pi + 2
+A case that fails is reported in the table and the plot; the study goes on.
+"""
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
+common.ensure_venv()
+import make_meshes  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sizes", type=float, nargs="+", default=[1.0, 0.5, 0.25, 0.2, 0.1])
+    ap.add_argument("--cells", nargs="+", default=["quad", "tri"], choices=["quad", "tri"])
+    ap.add_argument("--ppc", type=int, default=4)
+    ap.add_argument("--mode", default="large", choices=["large", "small"])
+    ap.add_argument("--no-evs", action="store_true")
+    ap.add_argument("--set", action="append", default=[], help="more case overrides, key=value")
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--out", default=os.path.join(common.ROOT, "results", "refine"))
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    common.build()
+    mesh_dir = os.path.join(a.out, "meshes")
+    os.makedirs(mesh_dir, exist_ok=True)
+    specs, meta = [], []
+    for cells in a.cells:
+        for h in a.sizes:
+            name = f"{cells}-{h:g}"
+            try:
+                path = make_meshes.make(cells, h, mesh_dir)
+            except Exception as e:  # a size Gmsh cannot mesh is a row, not a crash
+                meta.append((cells, h, f"gmsh: {e}"))
+                continue
+            sets = [f"mesh.file={os.path.abspath(path)}", f"particles.per_cell={a.ppc}", f"solver.mode={a.mode}",
+                    f"solver.evs={'false' if a.no_evs else 'true'}", "output.particles=false", "output.grid=false"] + a.set
+            specs.append((name, a.out, None, sets))
+            meta.append((cells, h, None))
+    results = common.run_all(a.jobs, specs)
+    rows, k = [], 0
+    for cells, h, err in meta:
+        if err:
+            rows.append({"cell_size": h, "cell_type": cells, "ppc": a.ppc, "status": err})
+            continue
+        r = results[k]
+        k += 1
+        rows.append({"cell_size": h, "cell_type": cells, "ppc": a.ppc, **common.describe(r), "_run": r})
+    fields = ["cell_size", "cell_type", "ppc", "particles", "qu_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s", "status"]
+    common.write_csv(os.path.join(a.out, "refine.csv"), rows, fields)
+    plot_error(rows, os.path.join(a.out, "refine.png"), a)
+    runs = [r["_run"] for r in rows if "_run" in r]
+    common.plot_curves(runs, os.path.join(a.out, "load_displacement.png"), f"mesh refinement ({a.mode}, {a.ppc} per cell, EVS {'off' if a.no_evs else 'on'})")
+    print(open(os.path.join(a.out, "refine.csv")).read())
+    print("wrote", a.out)
+
+
+def plot_error(rows, path, a):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=110)
+    for cells, marker in (("quad", "s"), ("tri", "^")):
+        ok = [r for r in rows if r["cell_type"] == cells and r.get("qu_over_c")]
+        if ok:
+            t = [float(r["wall_s"]) for r in ok]
+            e = [abs(float(r["error"])) for r in ok]
+            ax.loglog(t, e, marker=marker, label=f"{cells}")
+            for r, x, y in zip(ok, t, e):
+                ax.annotate(f"{r['cell_size']:g} m", (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
+        bad = [r for r in rows if r["cell_type"] == cells and not r.get("qu_over_c")]
+        for r in bad:
+            ax.annotate(f"{cells} {r['cell_size']:g} m failed", (0.02, 0.95 - 0.05 * bad.index(r)), xycoords="axes fraction", fontsize=7, color="red")
+    ax.set_xlabel("wall time (s)")
+    ax.set_ylabel("|q_u/c − (π + 2)| / (π + 2)")
+    ax.set_title(f"run time against error ({a.mode}, {a.ppc} per cell)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
