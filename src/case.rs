@@ -270,7 +270,9 @@ impl Case {
         let mut case = Case::parse(file, &text, overrides)?;
         // A mesh file from the case is relative to it; one from --set, to
         // where the user is.
-        let from_set = overrides.iter().any(|o| o.trim_start().starts_with("mesh.file"));
+        let from_set = overrides
+            .iter()
+            .any(|o| o.trim_start().starts_with("mesh.file"));
         if let Some(f) = &case.mesh.file
             && f.is_relative()
             && !from_set

@@ -1,0 +1,297 @@
+//! Pushing the explicit scheme to its limits: the vibrating bar, Courant
+//! numbers, near-incompressibility, particles pushed out of the mesh, and
+//! bit-identical results for any thread count.
+
+use mpm::case::Case;
+use mpm::material::{Elastic, Material, Tresca};
+use mpm::run::{RunOptions, run, setup};
+use mpm::solver::{SolveError, Solver};
+use std::path::{Path, PathBuf};
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mpm-stab-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+const BAR: &str = r#"
+[mesh.block]
+width = 1.0
+height = 0.05
+h = 0.05
+cells = "quad"
+footing = 0.05
+[particles]
+per_cell = 4
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 100.0
+nu = 0.0
+density = 1.0
+[[fixities]]
+group = "symmetry"
+x = true
+y = true
+[[fixities]]
+group = "bottom"
+y = true
+[[fixities]]
+group = "footing"
+y = true
+[[fixities]]
+group = "surface"
+y = true
+[solver]
+mode = "small"
+evs = false
+damping = 0.0
+[monitor]
+point = [1.0, 0.025]
+"#;
+
+fn elastic_solver(case: &Case) -> Solver<Elastic, 4> {
+    let (mesh, p, models) = setup(case, Path::new("case.toml")).unwrap();
+    let mats: Vec<Elastic> = models.iter().map(|m| *m.elastic()).collect();
+    Solver::<Elastic, 4>::new(mesh, p, mats, case).unwrap()
+}
+
+/// Bar fixed at x = 0, free at x = L, first mode: omega_1 = (pi / 2L) sqrt(E / rho).
+fn bar(courant: f64, periods: f64) -> (f64, f64, Vec<f64>) {
+    let case = Case::parse(
+        Path::new("bar.toml"),
+        BAR,
+        &[format!("solver.courant={courant}")],
+    )
+    .unwrap();
+    let mut s = elastic_solver(&case);
+    let (l, c) = (1.0, 10.0);
+    let omega = std::f64::consts::PI / (2.0 * l) * c;
+    let v0 = 1e-3 * c;
+    for i in 0..s.p.len() {
+        s.p.velocity[i] = [
+            v0 * (std::f64::consts::PI * s.p.x[i][0] / (2.0 * l)).sin(),
+            0.0,
+        ];
+    }
+    let period = 2.0 * std::f64::consts::PI / omega;
+    let steps = (periods * period / s.opts.dt).ceil() as usize;
+    let energy = |s: &Solver<Elastic, 4>| {
+        let mut e = 0.0;
+        for i in 0..s.p.len() {
+            let (v, st, eps) = (s.p.velocity[i], s.p.stress[i], s.p.strain[i]);
+            e += 0.5 * s.p.mass[i] * (v[0] * v[0] + v[1] * v[1]);
+            e += 0.5 * s.p.volume[i] * (st[0] * eps[0] + st[1] * eps[1] + st[2] * eps[2]);
+        }
+        e
+    };
+    let e0 = energy(&s);
+    let mut crossings = Vec::new();
+    let mut energies = Vec::new();
+    let mut last = s.u[s.monitor][0];
+    for k in 0..steps {
+        s.step().unwrap();
+        let u = s.u[s.monitor][0];
+        if last > 0.0 && u <= 0.0 {
+            // downward zero crossing, interpolated in time
+            let t = (k as f64 + last / (last - u)) * s.opts.dt;
+            crossings.push(t);
+        }
+        last = u;
+        energies.push(energy(&s) / e0);
+    }
+    let n = crossings.len();
+    let measured = (crossings[n - 1] - crossings[0]) / (n - 1) as f64;
+    (measured, period, energies)
+}
+
+#[test]
+fn vibrating_bar_period_and_energy_over_100_periods() {
+    let (measured, exact, energies) = bar(0.9, 100.0);
+    assert!(
+        (measured / exact - 1.0).abs() < 0.02,
+        "period {measured} vs {exact}"
+    );
+    // The sampled energy swings a few percent within a period (velocities and
+    // stresses are half a step apart); averaged over a period it must neither
+    // grow (instability) nor fade (numerical damping) over 100 periods.
+    let per = energies.len() / 100;
+    let mean = |w: &[f64]| w.iter().sum::<f64>() / w.len() as f64;
+    let (first, last) = (
+        mean(&energies[..per]),
+        mean(&energies[energies.len() - per..]),
+    );
+    assert!(
+        (last / first - 1.0).abs() < 0.01,
+        "energy drift over 100 periods: {first} -> {last}"
+    );
+    let (lo, hi) = energies
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &e| (a.min(e), b.max(e)));
+    assert!(lo > 0.9 && hi < 1.1, "energy swings from {lo} to {hi}");
+}
+
+#[test]
+fn courant_numbers_from_0_1_to_1_agree() {
+    let periods: Vec<f64> = [0.1, 0.5, 1.0].iter().map(|&c| bar(c, 5.0).0).collect();
+    for p in &periods {
+        assert!((p / periods[0] - 1.0).abs() < 0.01, "{periods:?}");
+    }
+    // above 1 is refused when the case is read
+    let e = Case::parse(Path::new("bar.toml"), BAR, &["solver.courant=1.01".into()]).unwrap_err();
+    assert!(e.to_string().contains("courant"), "{e}");
+}
+
+fn footing_settlement(nu: f64, evs: bool) -> f64 {
+    let sets = [
+        format!("solver.evs={evs}"),
+        "solver.mode=small".to_string(),
+        "gravity.enabled=false".into(),
+        "load.increment=20e3".into(),
+        "load.max=20e3".into(),
+        "solver.force_tolerance=1e-5".into(),
+        "solver.energy_tolerance=1e-8".into(),
+        "solver.max_steps_per_load_step=400000".into(),
+        "output.particles=false".into(),
+        "output.grid=false".into(),
+    ];
+    let mut case = Case::default_case(&sets).unwrap();
+    case.materials[0].nu = nu;
+    case.materials[0].model = mpm::case::ModelKind::Elastic;
+    case.materials[0].cohesion = None;
+    let s = run(
+        &case,
+        Path::new("default"),
+        &RunOptions {
+            out: out_dir(&format!("nu-{nu}-{evs}")),
+            progress: false,
+        },
+    )
+    .unwrap();
+    assert!(s.settlement_m.is_finite() && s.settlement_m > 0.0);
+    s.settlement_m
+}
+
+#[test]
+fn near_incompressible_with_evs_converges_and_without_locks() {
+    let s3 = footing_settlement(0.3, true);
+    let s499 = footing_settlement(0.499, true);
+    let s4999 = footing_settlement(0.4999, true);
+    assert!(
+        (s4999 / s499 - 1.0).abs() < 0.02,
+        "nu 0.4999: {s4999}, nu 0.499: {s499}"
+    );
+    assert!(s3 > s499, "incompressibility stiffens: {s3} vs {s499}");
+    let locked = footing_settlement(0.4999, false);
+    assert!(
+        locked < 0.7 * s4999,
+        "without EVS {locked} against {s4999} with"
+    );
+}
+
+#[test]
+fn particles_pushed_out_of_the_mesh_stop_the_run_clearly() {
+    let case = Case::parse(Path::new("bar.toml"), BAR, &["solver.mode=large".into()]).unwrap();
+    let mut s = elastic_solver(&case);
+    for v in s.p.velocity.iter_mut() {
+        *v = [50.0, 0.0];
+    }
+    let err = loop {
+        if let Err(e) = s.step() {
+            break e;
+        }
+        assert!(s.steps < 10_000, "no particle left the mesh");
+    };
+    match &err {
+        SolveError::LeftMesh { particle, x, step } => {
+            assert!(x[0] > 1.0, "{x:?}");
+            assert!(*particle < s.p.len() && *step < 10);
+        }
+        other => panic!("{other}"),
+    }
+    assert!(err.to_string().contains("left the mesh"));
+}
+
+#[test]
+fn heavy_grid_crossing_keeps_mass_and_stays_finite() {
+    let case = Case::default_case(&[
+        "particles.per_cell=16".into(),
+        "mesh.block.h=1.0".into(),
+        "gravity.enabled=false".into(),
+    ])
+    .unwrap();
+    let (mesh, p, models) = setup(&case, Path::new("default")).unwrap();
+    let mats: Vec<Tresca> = models
+        .iter()
+        .filter_map(|m| {
+            if let mpm::material::Model::Tresca(t) = m {
+                Some(*t)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let mut s = Solver::<Tresca, 4>::new(mesh, p, mats, &case).unwrap();
+    let mass0: f64 = s.p.mass.iter().sum();
+    // far past collapse: the footing punches in, particles cross cells
+    s.pressure = 900e3;
+    let mut crossed = 0;
+    let cells0 = s.p.cell.clone();
+    for _ in 0..4000 {
+        s.step().unwrap();
+    }
+    for (a, b) in cells0.iter().zip(&s.p.cell) {
+        crossed += (a != b) as usize;
+    }
+    assert!(crossed > 20, "only {crossed} particles changed cell");
+    let mass: f64 = s.p.mass.iter().sum();
+    assert_eq!(mass, mass0, "particle mass is exact");
+    let grid_mass: f64 = s.grid.active.iter().map(|&n| s.grid.mass[n as usize]).sum();
+    assert!(
+        (grid_mass - mass0).abs() < 1e-9 * mass0,
+        "grid mass {grid_mass} vs {mass0}"
+    );
+    assert!(s.p.stress.iter().flatten().all(|v| v.is_finite()));
+    assert!(s.settlement() > 0.1, "settlement {}", s.settlement());
+}
+
+#[test]
+fn one_and_two_threads_give_identical_csv_and_vtu() {
+    let exe = env!("CARGO_BIN_EXE_mpm");
+    let mut outs = Vec::new();
+    for threads in [1, 2] {
+        let out = out_dir(&format!("threads-{threads}"));
+        let r = std::process::Command::new(exe)
+            .args([
+                "run",
+                "-q",
+                "--set",
+                "mesh.block.h=0.1",
+                "--set",
+                "load.max=10e3",
+                "--set",
+                "output.every=2",
+            ])
+            .args([
+                "--set",
+                &format!("solver.threads={threads}"),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        outs.push(out);
+    }
+    let files: Vec<String> = std::fs::read_dir(&outs[0])
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|f| f.ends_with(".vtu") || f.ends_with(".csv") || f.ends_with(".pvd"))
+        .collect();
+    assert!(files.len() >= 6, "{files:?}");
+    for f in files {
+        let a = std::fs::read(outs[0].join(&f)).unwrap();
+        let b = std::fs::read(outs[1].join(&f)).unwrap();
+        assert!(a == b, "{f} differs between 1 and 2 threads");
+    }
+}
