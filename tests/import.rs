@@ -163,6 +163,16 @@ fn empty_and_garbage_files_are_errors() {
     }
 }
 
+/// Found by tests/fuzz.rs: mshio panicked on these headers.
+#[test]
+fn headers_that_crashed_mshio_are_errors() {
+    let t = text("mixed-41-ascii.msh");
+    for bad in ["4.1 0 88", "4.1 0 3", "4.1 1 16", "4.1 0 999999999999"] {
+        let e = err_of("h.msh", t.replacen("4.1 0 8", bad, 1).as_bytes());
+        assert!(e.contains("data size"), "{bad}: {e}");
+    }
+}
+
 #[test]
 fn truncated_files_are_errors_at_every_length() {
     for name in [

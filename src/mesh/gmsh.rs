@@ -74,6 +74,16 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Format), InputError> {
             ));
         }
     };
+    // mshio panics on a data size it has no parser for: refuse it here.
+    let size = it.next().unwrap_or("");
+    if size != "8" {
+        return Err(fail(
+            "$MeshFormat",
+            format!(
+                "data size {size:?} is not supported: Gmsh writes 8 (8-byte size_t and doubles)"
+            ),
+        ));
+    }
     let data = match version.as_str() {
         "4.1" => super::msh41::parse(bytes, binary).map_err(|(p, w)| fail(&p, w))?,
         "2.2" | "2.1" | "2.0" | "2" => {
