@@ -169,6 +169,7 @@ def main():
     gmsh.finalize()
     import run_checks  # noqa: E402  (solver output, once it exists)
     run_checks.check_all(mpm, check, tmp)
+    run_checks.check_killed_run(MPM, check, tmp)
     print(f"{CHECKS[0] - len(FAILS)} passed, {len(FAILS)} failed")
     sys.exit(1 if FAILS else 0)
 

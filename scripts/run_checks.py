@@ -48,3 +48,34 @@ def check_all(mpm, check, tmp):
         active = np.asarray(grid.point_data["active"])
         check(np.all(gm[active == 0] == 0.0), f"{out}: inactive nodes carry no mass")
         print(f"ok run {cells}: {len(times)} frames, {summary['particles']} particles, q_u/c {summary['qu_over_c']}")
+
+
+def check_killed_run(mpm_path, check, tmp):
+    """A run killed mid-way (SIGKILL, no chance to clean up) leaves a series
+    VTK reads whole: every frame the PVD names, and a CSV of whole rows."""
+    import signal
+    import subprocess
+    import time
+    out = os.path.join(tmp, "killed")
+    p = subprocess.Popen([mpm_path, "run", "-q", "--set", "mesh.block.h=0.25", "--set", "output.every=1", "--out", out],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    pvd = os.path.join(out, "particles.pvd")
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        if os.path.exists(pvd) and open(pvd).read().count("<DataSet") >= 5:
+            break
+        time.sleep(0.05)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    check(p.returncode == -signal.SIGKILL, f"{out}: the run was killed mid-way (return code {p.returncode})")
+    for name in ("particles.pvd", "grid.pvd"):
+        reader = pv.get_reader(os.path.join(out, name))
+        times = list(reader.time_values)
+        check(len(times) >= 5, f"{out}/{name}: {len(times)} frames after the kill")
+        for t in times:
+            reader.set_active_time_value(t)
+            m = reader.read()[0]
+            check(m.n_points > 0, f"{out}/{name} t={t}: frame reads back")
+    rows = list(csv.DictReader(open(os.path.join(out, "load_displacement.csv"))))
+    check(len(rows) >= 5 and all(len(r) == 8 and None not in r.values() for r in rows), f"{out}: whole CSV rows after the kill")
+    print(f"ok killed run: {len(times)} frames and {len(rows)} rows read back")

@@ -48,6 +48,8 @@ pub struct Summary {
     pub output_seconds: f64,
     pub stop: Stop,
     pub threads: usize,
+    /// Things about the case a user should know (e.g. hourglass-prone integration).
+    pub warnings: Vec<String>,
 }
 
 impl Summary {
@@ -203,9 +205,43 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<(Mesh, Particles, Vec<Mode
     Ok((mesh, particles, models))
 }
 
+/// What a case does that a user should hear about before trusting it.
+pub fn warnings(case: &Case, mesh: &Mesh) -> Vec<String> {
+    let mut w = Vec::new();
+    if case.particles.per_cell == 1 && mesh.count(CellKind::Quad4) > 0 {
+        w.push(
+            "1 particle per quad integrates each quad at one point: its hourglass modes have no stiffness \
+             (on the 0.5 m footing the run stops near q/c = 3.6, far below pi + 2); use 4 or more particles per quad, or triangles"
+                .into(),
+        );
+    }
+    if !case.solver.evs && case.materials.iter().any(|m| m.nu > 0.45) {
+        w.push("nu > 0.45 without enhanced volumetric strain: low-order cells lock (too stiff); set solver.evs = true".into());
+    }
+    if case.solver.mode == crate::case::Mode::Large && case.load.is_some() {
+        let top = mesh.bounding_box()[3];
+        let soil_top = case
+            .materials
+            .iter()
+            .filter_map(|m| mesh.group_nodes(&m.group))
+            .flatten()
+            .map(|n| mesh.nodes[n as usize][1])
+            .fold(f64::NEG_INFINITY, f64::max);
+        if soil_top >= top {
+            w.push("large deformation with no empty cells above the material: heaving particles will leave the mesh; add an air layer (mesh.block.air, or empty cells in Gmsh)".into());
+        }
+    }
+    w
+}
+
 /// Run a case to its end, writing into `opts.out`.
 pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, RunError> {
     let (mesh, particles, models) = setup(case, case_file)?;
+    if opts.progress {
+        for w in warnings(case, &mesh) {
+            eprintln!("warning: {w}");
+        }
+    }
     let k4 = mesh.uniform_kind() != Some(CellKind::Tri3);
     let all_elastic = models.iter().all(|m| matches!(m, Model::Elastic(_)));
     let all_tresca = models.iter().all(|m| matches!(m, Model::Tresca(_)));
@@ -362,5 +398,6 @@ fn summarize<M: Material, const K: usize>(
         output_seconds,
         stop,
         threads: rayon::current_num_threads(),
+        warnings: warnings(case, &s.mesh),
     }
 }

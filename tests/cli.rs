@@ -143,6 +143,31 @@ fn bad_case_files_name_the_file_the_line_and_the_key() {
 }
 
 #[test]
+fn one_particle_per_quad_is_warned_about() {
+    let d = tmp("hourglass");
+    let r = mpm(&[
+        "run",
+        "--set",
+        "particles.per_cell=1",
+        "--set",
+        "mesh.block.h=1.0",
+        "--set",
+        "load.max=4e3",
+        "--out",
+        d.join("o").to_str().unwrap(),
+    ]);
+    assert!(r.status.success());
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("warning: 1 particle per quad") && err.contains("hourglass"),
+        "{err}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("o/summary.json")).unwrap()).unwrap();
+    assert!(v["warnings"][0].as_str().unwrap().contains("hourglass"));
+}
+
+#[test]
 fn run_writes_its_outputs_and_an_unwritable_folder_is_an_error() {
     let d = tmp("run");
     let out = d.join("out");
