@@ -11,13 +11,19 @@ import sys
 
 
 def main():
-    path, rows_wanted, pngs = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
+    args = sys.argv[1:]
+    # --no-qu: rows whose run reached no ultimate load (a locking run) may leave it blank
+    allow_no_qu = "--no-qu" in args
+    args = [a for a in args if a != "--no-qu"]
+    path, rows_wanted, pngs = args[0], int(args[1]), args[2:]
     rows = list(csv.DictReader(open(path)))
     fails = []
     if len(rows) != rows_wanted:
         fails.append(f"{path}: {len(rows)} rows, wanted {rows_wanted}")
     for k, r in enumerate(rows):
         for key in ("qu_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s"):
+            if key in ("qu_over_c", "error") and allow_no_qu and r.get("status") == "no ultimate load reached":
+                continue
             try:
                 v = float(r[key])
             except (KeyError, ValueError):

@@ -49,6 +49,8 @@ FIGURES = {
         ("fig9-ppc10", "footing-fig9-ppc10.toml", OFF, "10 particles per cell"),
     ],
 }
+# Settlement axes: small strain fails within centimetres
+XMAX = {"fig3": 0.05, "fig4": 0.1}
 TITLES = {
     "fig3": "Fig. 3: small strain, 1 particle per cell: EVS against locking",
     "fig4": "Fig. 4: load on particles or nodes; positions updated or not",
@@ -102,7 +104,7 @@ def main():
     for fig in a.only:
         sel = [(r, legend) for (f, _, _, legend), r in zip(index, results) if f == fig]
         runs, labels = [r for r, _ in sel], [lab for _, lab in sel]
-        common.plot_curves(runs, os.path.join(a.out, f"{fig}.png"), TITLES[fig], labels=labels)
+        common.plot_curves(runs, os.path.join(a.out, f"{fig}.png"), TITLES[fig], xmax=XMAX.get(fig), labels=labels)
         if fig == "fig9":
             common.plot_curves(runs, os.path.join(a.out, "fig10.png"), "Fig. 10: Fig. 9 for settlements of 0 to 0.15 m", xmax=0.15, labels=labels)
         if fig == "fig6":
