@@ -1,0 +1,298 @@
+//! The bad-input catalogue, as a user meets it on the command line: every
+//! kind of bad mesh, bad case, missing file and unwritable folder gets exit
+//! code 1 and one line naming the file, the place and the fault.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn tmp() -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "mpm-bad-{}-{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Run mpm; it must fail with exit code 1 and one line holding every `want`.
+fn refused(args: &[&str], want: &[&str]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_mpm"))
+        .args(args)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "mpm {args:?}: {err}");
+    assert_eq!(
+        err.trim().lines().count(),
+        1,
+        "mpm {args:?}: not one line: {err}"
+    );
+    assert!(err.starts_with("error: "), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for w in want {
+        assert!(err.contains(w), "mpm {args:?}: {w:?} not in {err}");
+    }
+}
+
+fn fixture_text(name: &str) -> String {
+    std::fs::read_to_string(root().join("tests/fixtures").join(name)).unwrap()
+}
+
+fn write(dir: &Path, name: &str, body: &[u8]) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+#[test]
+fn malformed_meshes() {
+    let d = tmp();
+    let t41 = fixture_text("mixed-41-ascii.msh");
+    let t22 = fixture_text("mixed-22-ascii.msh");
+    let bin = std::fs::read(root().join("tests/fixtures/mixed-41-binary.msh")).unwrap();
+    let cases: Vec<(&str, Vec<u8>, Vec<&str>)> = vec![
+        ("empty.msh", b"".to_vec(), vec!["empty file"]),
+        (
+            "truncated.msh",
+            t41.as_bytes()[..t41.len() / 2].to_vec(),
+            vec!["line"],
+        ),
+        (
+            "truncated-bin.msh",
+            bin[..bin.len() * 2 / 3].to_vec(),
+            vec!["truncated-bin.msh"],
+        ),
+        (
+            "garbage.msh",
+            t22.replacen("\n2 1 0 0\n", "\n2 1 zero 0\n", 1)
+                .into_bytes(),
+            vec!["$Nodes", "line", "zero"],
+        ),
+        (
+            "missing-node.msh",
+            t22.replacen("\n1 15 2 5 1 1\n", "\n1 15 2 5 1 999\n", 1)
+                .into_bytes(),
+            vec!["element 1 references node 999"],
+        ),
+        (
+            "counts.msh",
+            t41.replacen("$Nodes\n15 32 17 327", "$Nodes\n15 40 17 327", 1)
+                .into_bytes(),
+            vec!["header says 40 nodes"],
+        ),
+        (
+            "not-msh.msh",
+            b"solid cube\nfacet normal 0 0 1\n".to_vec(),
+            vec!["no $MeshFormat"],
+        ),
+        (
+            "version.msh",
+            b"$MeshFormat\n4.0 0 8\n$EndMeshFormat\n".to_vec(),
+            vec!["4.0 is not supported"],
+        ),
+    ];
+    for (name, body, want) in cases {
+        let p = write(&d, name, &body);
+        let mut w = want.clone();
+        w.push(name);
+        refused(&["mesh", &p], &w);
+    }
+}
+
+#[test]
+fn meshes_mpm_cannot_compute_on() {
+    let f = |n: &str| {
+        root()
+            .join("tests/fixtures")
+            .join(n)
+            .to_str()
+            .unwrap()
+            .to_string()
+    };
+    refused(
+        &["mesh", &f("tri6-41.msh")],
+        &[
+            "tri6-41.msh",
+            "quad9",
+            "supported 2D cells are 3-node triangles and 4-node quads",
+        ],
+    );
+    refused(&["seed", &f("quad8-22.msh")], &["quad8-22.msh", "tri6"]);
+    refused(&["mesh", &f("tet-41.msh")], &["tet-41.msh", "3D mesh"]);
+    refused(
+        &["mesh", &f("tilted-41.msh")],
+        &["tilted-41.msh", "z is not constant"],
+    );
+    refused(
+        &["mesh", &f("partitioned-41.msh")],
+        &["partitioned-41.msh", "partitioned"],
+    );
+    refused(
+        &["mesh", &f("partitioned-22.msh")],
+        &["partitioned-22.msh", "partitioned"],
+    );
+}
+
+#[test]
+fn bad_case_files() {
+    let d = tmp();
+    let base = mpm::case::DEFAULT_CASE;
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "unknown-key.toml",
+            base.replace("[solver]", "[solver]\ntolerance = 0.01"),
+            vec!["line", "unknown field `tolerance`"],
+        ),
+        (
+            "wrong-type.toml",
+            base.replace("evs = true", "evs = 1"),
+            vec!["line", "solver.evs"],
+        ),
+        (
+            "nu.toml",
+            base.replace("nu = 0.495", "nu = 0.5"),
+            vec!["line 23", "materials.nu", "(-1, 0.5)"],
+        ),
+        (
+            "negative-e.toml",
+            base.replace("E = 200e6", "E = -200e6"),
+            vec!["materials.E", "positive"],
+        ),
+        (
+            "courant.toml",
+            base.replace("courant = 0.9", "courant = 1.2"),
+            vec!["solver.courant", "(0, 1]"],
+        ),
+        (
+            "tresca.toml",
+            base.replace("cohesion = 100e3\n", ""),
+            vec!["materials.model", "cohesion"],
+        ),
+        (
+            "increment.toml",
+            base.replace("increment = 2e3", "increment = 0.0"),
+            vec!["load.increment"],
+        ),
+        (
+            "field.toml",
+            base.replace("grid = true", "grid = true\nfields = [\"stres\"]"),
+            vec!["output.fields", "stres"],
+        ),
+        (
+            "mesh.toml",
+            base.replace("[mesh.block]", "[mesh]\nfile = \"x.msh\"\n[mesh.block]"),
+            vec!["either mesh.file or mesh.block"],
+        ),
+        (
+            "syntax.toml",
+            base.replace("[solver]", "[solver"),
+            vec!["line"],
+        ),
+        (
+            "material-group.toml",
+            base.replace("group = \"soil\"", "group = \"clay\""),
+            vec!["materials[0].group", "no 2D group \"clay\"", "soil (2D)"],
+        ),
+        (
+            "fixity-group.toml",
+            base.replace("group = \"far\"", "group = \"right\""),
+            vec!["fixities[1].group", "\"right\""],
+        ),
+        (
+            "load-group.toml",
+            base.replace("group = \"footing\"", "group = \"surface_load\""),
+            vec!["load.group", "no 1D group"],
+        ),
+        (
+            "ppc.toml",
+            base.replace("per_cell = 4", "per_cell = 7"),
+            vec!["particles.per_cell", "7 particles per cell", "supported"],
+        ),
+    ];
+    for (name, text, want) in cases {
+        let p = write(&d, name, text.as_bytes());
+        let mut w = want.clone();
+        w.push(name);
+        refused(
+            &["run", "-q", &p, "--out", d.join("o").to_str().unwrap()],
+            &w,
+        );
+    }
+    refused(
+        &["run", "--set", "solver.damping=1.5"],
+        &["<default case>", "solver.damping"],
+    );
+    refused(
+        &["run", "--set", "nonsense"],
+        &["--set nonsense", "key.path=value"],
+    );
+}
+
+#[test]
+fn groups_that_do_not_match_the_mesh() {
+    let d = tmp();
+    // a Gmsh mesh without the groups the default case names
+    let case = mpm::case::DEFAULT_CASE.replace(
+        "[mesh.block]\nwidth = 5.0\nheight = 5.0\nh = 0.5\ncells = \"quad\"\nfooting = 1.0\nair = 1.0\n",
+        &format!("[mesh]\nfile = \"{}\"\n", root().join("tests/fixtures/mixed-41-ascii.msh").display()),
+    );
+    assert_ne!(case, mpm::case::DEFAULT_CASE);
+    let p = write(&d, "groups.toml", case.as_bytes());
+    refused(
+        &["run", "-q", &p],
+        &[
+            "groups.toml",
+            "fixities[1].group",
+            "\"far\"",
+            "symmetry (1D)",
+        ],
+    );
+}
+
+#[test]
+fn missing_files_and_unwritable_folders() {
+    let d = tmp();
+    refused(
+        &["mesh", d.join("none.msh").to_str().unwrap()],
+        &["none.msh", "cannot read"],
+    );
+    refused(
+        &["seed", d.join("none.msh").to_str().unwrap()],
+        &["none.msh", "cannot read"],
+    );
+    refused(
+        &["run", d.join("none.toml").to_str().unwrap()],
+        &["none.toml", "cannot read"],
+    );
+    let case = mpm::case::DEFAULT_CASE.replace(
+        "[mesh.block]\nwidth = 5.0\nheight = 5.0\nh = 0.5\ncells = \"quad\"\nfooting = 1.0\nair = 1.0\n",
+        "[mesh]\nfile = \"no-such-mesh.msh\"\n",
+    );
+    let p = write(&d, "nomesh.toml", case.as_bytes());
+    refused(&["run", "-q", &p], &["no-such-mesh.msh", "cannot read"]);
+    let file = write(&d, "a-file", b"");
+    refused(
+        &["run", "-q", "--out", &format!("{file}/out")],
+        &["a-file/out"],
+    );
+    let mesh = root().join("meshes/footing-quad-1.0.msh");
+    refused(
+        &[
+            "mesh",
+            mesh.to_str().unwrap(),
+            "-o",
+            &format!("{file}/mesh.vtu"),
+        ],
+        &["a-file/mesh.vtu", "cannot write"],
+    );
+    refused(
+        &["plot", d.to_str().unwrap()],
+        &["load_displacement.csv", "cannot read"],
+    );
+}
