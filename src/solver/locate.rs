@@ -14,13 +14,27 @@ pub fn natural(mesh: &Mesh, c: usize, x: [f64; 2]) -> Option<[f64; 2]> {
     }
 }
 
-/// Natural coordinates of `x` in cell `c` if inside, from a guess.
+/// A moving particle still in cell `c`: its natural coordinates (from the
+/// previous ones), N and dN/dx, with the cell's corners fetched once.
 #[inline]
-pub fn natural_near(mesh: &Mesh, c: usize, x: [f64; 2], guess: [f64; 2]) -> Option<[f64; 2]> {
+pub fn follow(
+    mesh: &Mesh,
+    c: usize,
+    x: [f64; 2],
+    guess: [f64; 2],
+) -> Option<([f64; 2], [f64; 4], [[f64; 2]; 4])> {
     let corners = mesh.corners(c);
     match mesh.kinds[c] {
-        CellKind::Tri3 => Tri3::natural(&corners, x),
-        CellKind::Quad4 => Quad4::natural_near(&corners, x, guess),
+        CellKind::Tri3 => {
+            let xi = Tri3::natural(&corners, x)?;
+            let (n, g, _) = Tri3::n_and_gradient(&corners, xi);
+            Some((xi, n, g))
+        }
+        CellKind::Quad4 => {
+            let xi = Quad4::natural_near(&corners, x, guess)?;
+            let (n, g, _) = Quad4::n_and_gradient(&corners, xi);
+            Some((xi, n, g))
+        }
     }
 }
 

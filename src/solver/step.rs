@@ -374,7 +374,6 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 Shared::new(&mut p.xi),
             );
             let u = Shared::new(&mut self.u);
-            let steps = self.steps;
             for_chunks(de.len(), |r| {
                 for i in r {
                     // SAFETY: particle i belongs to this chunk only.
@@ -395,23 +394,27 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     xp[0] += d[0];
                     xp[1] += d[1];
                     unsafe { *vol.get(i) *= 1.0 + de[i][0] + de[i][1] };
-                    match locate::natural_near(mesh, *c as usize, *xp, *xip) {
-                        Some(new) => *xip = new,
-                        None => match locate::find_cell(mesh, *c, *xp) {
-                            Some((nc, new)) => {
-                                *c = nc;
-                                *xip = new;
-                                moved.store(true, Ordering::Relaxed);
+                    if let Some((new, nn, g)) = locate::follow(mesh, *c as usize, *xp, *xip) {
+                        // the common case: still in its cell, nodes unchanged
+                        *xip = new;
+                        *n = nn;
+                        unsafe { *grad_s.get(i) = g };
+                        continue;
+                    }
+                    match locate::find_cell(mesh, *c, *xp) {
+                        Some((nc, new)) => {
+                            *c = nc;
+                            *xip = new;
+                            moved.store(true, Ordering::Relaxed);
+                        }
+                        None => {
+                            let mut l = left.lock().expect("no panics hold this lock");
+                            // the lowest particle index, whatever the chunk order
+                            if l.as_ref().is_none_or(|&(j, _)| i < j) {
+                                *l = Some((i, *xp));
                             }
-                            None => {
-                                let mut l = left.lock().expect("no panics hold this lock");
-                                // the lowest particle index, whatever the chunk order
-                                if l.as_ref().is_none_or(|&(j, _)| i < j) {
-                                    *l = Some((i, *xp));
-                                }
-                                continue;
-                            }
-                        },
+                            continue;
+                        }
                     }
                     let (nn, g) = locate::shape_at(mesh, *c as usize, *xip);
                     let conn = mesh.cells[*c as usize];
@@ -422,7 +425,6 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     unsafe { *grad_s.get(i) = g };
                     *nodes = nodes_new;
                 }
-                let _ = steps;
             });
         }
         if let Some((particle, x)) = left.into_inner().expect("no panics hold this lock") {
