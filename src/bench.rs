@@ -33,6 +33,9 @@ pub fn case_for(kind: &str, particles: usize, empty_factor: f64) -> Case {
             (
                 COLUMN,
                 vec![
+                    "mesh.block.width=10.0".into(),
+                    "mesh.block.height=10.0".into(),
+                    "solver.mode=\"large\"".into(),
                     format!("mesh.block.h={h}"),
                     format!("mesh.block.footing={h}"),
                 ],
@@ -67,38 +70,8 @@ pub fn case_for(kind: &str, particles: usize, empty_factor: f64) -> Case {
     case
 }
 
-const COLUMN: &str = r#"
-[mesh.block]
-width = 10.0
-height = 10.0
-h = 0.2
-cells = "quad"
-footing = 0.2
-[particles]
-per_cell = 4
-[[materials]]
-group = "soil"
-model = "elastic"
-E = 10e6
-nu = 0.3
-density = 2000.0
-[[fixities]]
-group = "symmetry"
-x = true
-[[fixities]]
-group = "far"
-x = true
-[[fixities]]
-group = "bottom"
-x = true
-y = true
-[gravity]
-enabled = true
-initial_stress = "none"
-[solver]
-mode = "large"
-evs = false
-"#;
+/// The column case of `cases/column.toml`, resized per benchmark.
+const COLUMN: &str = include_str!("../cases/column.toml");
 
 fn measure<M: Material, const K: usize>(
     mut s: Solver<M, K>,

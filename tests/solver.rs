@@ -13,44 +13,7 @@ fn out_dir(name: &str) -> PathBuf {
     d
 }
 
-const COLUMN: &str = r#"
-title = "elastic column under self-weight"
-[mesh.block]
-width = 1.0
-height = 5.0
-h = 0.5
-cells = "quad"
-footing = 0.5
-[particles]
-per_cell = 4
-[[materials]]
-group = "soil"
-model = "elastic"
-E = 10e6
-nu = 0.3
-density = 2000.0
-[[fixities]]
-group = "symmetry"
-x = true
-[[fixities]]
-group = "far"
-x = true
-[[fixities]]
-group = "bottom"
-x = true
-y = true
-[gravity]
-enabled = true
-g = 9.81
-initial_stress = "none"
-[solver]
-evs = false
-force_tolerance = 1e-6
-energy_tolerance = 1e-9
-max_steps_per_load_step = 200000
-[monitor]
-point = [0.0, 5.0]
-"#;
+const COLUMN: &str = include_str!("../cases/column.toml");
 
 /// sigma_yy = -rho g z, sigma_xx = nu / (1 - nu) sigma_yy, and the settlement
 /// u(y) = rho g (L y - y^2 / 2) / E_oed, which is rho g L^2 / (2 E_oed) on top.

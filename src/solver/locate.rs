@@ -38,6 +38,17 @@ pub fn follow(
     }
 }
 
+/// Cell `c`'s nodes for the hot loops, four of them: a triangle repeats its
+/// first node, which gets weight zero.
+#[inline]
+pub fn padded_nodes(mesh: &Mesh, c: usize) -> [u32; 4] {
+    let conn = mesh.cells[c];
+    let mut nodes = [conn[0]; 4];
+    let k = mesh.kinds[c].nodes();
+    nodes[..k].copy_from_slice(&conn[..k]);
+    nodes
+}
+
 /// N and dN/dx of cell `c` at natural coordinates `xi`.
 #[inline]
 pub fn shape_at(mesh: &Mesh, c: usize, xi: [f64; 2]) -> ([f64; 4], [[f64; 2]; 4]) {

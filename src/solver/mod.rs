@@ -356,13 +356,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
     pub fn refresh_shape(&mut self, i: usize) {
         let c = self.p.cell[i] as usize;
         let (n, g) = locate::shape_at(&self.mesh, c, self.p.xi[i]);
-        let conn = self.mesh.cells[c];
-        let mut nodes = [conn[0]; 4];
-        let k = self.mesh.kinds[c].nodes();
-        nodes[..k].copy_from_slice(&conn[..k]);
         self.shape.n[i] = n;
         self.shape.grad[i] = g;
-        self.shape.nodes[i] = nodes;
+        self.shape.nodes[i] = locate::padded_nodes(&self.mesh, c);
     }
 
     /// Rebuild the active cells and nodes, the particles of each cell and the
@@ -522,13 +518,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 xi = self.p.xi[i];
             }
             let (n, _) = locate::shape_at(&self.mesh, c as usize, xi);
-            let conn = self.mesh.cells[c as usize];
-            let mut nodes = [conn[0]; 4];
-            nodes[..self.mesh.kinds[c as usize].nodes()]
-                .copy_from_slice(&conn[..self.mesh.kinds[c as usize].nodes()]);
             lp.cell = c;
             lp.n = n;
-            lp.nodes = nodes;
+            lp.nodes = locate::padded_nodes(&self.mesh, c as usize);
         }
         Ok(())
     }

@@ -117,16 +117,15 @@ impl<M: Material, const K: usize> Solver<M, K> {
         obs: &mut dyn Observer,
     ) -> std::io::Result<(Vec<StepRecord>, Stop)> {
         let mut records = Vec::new();
-        let record = |s: &Self, k: usize, r: (bool, usize, f64, f64)| StepRecord {
-            load_step: k,
-            pressure: s.pressure,
-            settlement: s.settlement(),
-            converged: r.0,
-            time_steps: r.1,
-            force_error: r.2,
-            energy_error: r.3,
+        // The stages: 0 is the self-weight, then the pressure steps.
+        let n = if l.increment > 0.0 {
+            (l.max_pressure / l.increment + 1e-9).floor() as usize
+        } else {
+            0
         };
-        if l.gravity {
+        let first = if l.gravity { 0 } else { 1 };
+        for k in first..=n {
+            self.pressure = k as f64 * l.increment.max(0.0);
             let r = match self.equilibrate(l.force_tolerance, l.energy_tolerance, l.max_steps) {
                 Ok(r) => r,
                 Err(e) => {
@@ -138,51 +137,37 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     ));
                 }
             };
-            let rec = record(self, 0, r);
-            obs.load_step(&self.view(), &rec)?;
-            records.push(rec);
-            if obs.interrupted() {
-                return Ok((records, Stop::Interrupted));
-            }
-            if !r.0 {
-                return Ok((records, Stop::GravityNotConverged));
-            }
-            // Settlements count from the end of the self-weight stage.
-            self.reset_stage();
-        }
-        if l.increment <= 0.0 {
-            return Ok((records, Stop::MaxLoad));
-        }
-        let n = (l.max_pressure / l.increment + 1e-9).floor() as usize;
-        for k in 1..=n {
-            self.pressure = k as f64 * l.increment;
-            let r = match self.equilibrate(l.force_tolerance, l.energy_tolerance, l.max_steps) {
-                Ok(r) => r,
-                Err(e) => {
-                    return Ok((
-                        records,
-                        Stop::Error {
-                            message: e.to_string(),
-                        },
-                    ));
-                }
+            let rec = StepRecord {
+                load_step: k,
+                pressure: self.pressure,
+                settlement: self.settlement(),
+                converged: r.0,
+                time_steps: r.1,
+                force_error: r.2,
+                energy_error: r.3,
             };
-            let rec = record(self, k, r);
             obs.load_step(&self.view(), &rec)?;
             let settlement = rec.settlement;
             records.push(rec);
             if obs.interrupted() {
                 return Ok((records, Stop::Interrupted));
             }
-            if !r.0 {
-                return Ok((
-                    records,
-                    Stop::NotConverged {
-                        pressure: self.pressure,
-                    },
-                ));
+            match (k, r.0) {
+                (0, false) => return Ok((records, Stop::GravityNotConverged)),
+                // Settlements count from the end of the self-weight stage.
+                (0, true) => self.reset_stage(),
+                (_, false) => {
+                    return Ok((
+                        records,
+                        Stop::NotConverged {
+                            pressure: self.pressure,
+                        },
+                    ));
+                }
+                _ => {}
             }
             if let Some(limit) = l.max_settlement
+                && k > 0
                 && settlement > limit
             {
                 return Ok((records, Stop::Settlement { limit }));

@@ -417,13 +417,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
                         }
                     }
                     let (nn, g) = locate::shape_at(mesh, *c as usize, *xip);
-                    let conn = mesh.cells[*c as usize];
-                    let k = mesh.kinds[*c as usize].nodes();
-                    let mut nodes_new = [conn[0]; 4];
-                    nodes_new[..k].copy_from_slice(&conn[..k]);
                     *n = nn;
                     unsafe { *grad_s.get(i) = g };
-                    *nodes = nodes_new;
+                    *nodes = locate::padded_nodes(mesh, *c as usize);
                 }
             });
         }
