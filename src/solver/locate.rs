@@ -14,15 +14,13 @@ pub fn natural(mesh: &Mesh, c: usize, x: [f64; 2]) -> Option<[f64; 2]> {
     }
 }
 
+/// Natural coordinates, N and dN/dx of a particle in its cell.
+pub type Followed = ([f64; 2], [f64; 4], [[f64; 2]; 4]);
+
 /// A moving particle still in cell `c`: its natural coordinates (from the
 /// previous ones), N and dN/dx, with the cell's corners fetched once.
 #[inline]
-pub fn follow(
-    mesh: &Mesh,
-    c: usize,
-    x: [f64; 2],
-    guess: [f64; 2],
-) -> Option<([f64; 2], [f64; 4], [[f64; 2]; 4])> {
+pub fn follow(mesh: &Mesh, c: usize, x: [f64; 2], guess: [f64; 2]) -> Option<Followed> {
     let corners = mesh.corners(c);
     match mesh.kinds[c] {
         CellKind::Tri3 => {
