@@ -174,6 +174,8 @@ pub struct ShapeCache {
     /// The cell's nodes; a triangle in a mixed mesh repeats its first node
     /// with weight zero.
     pub nodes: Vec<[u32; 4]>,
+    /// Inverse Jacobians of the affine cells.
+    pub affine: locate::Affine,
 }
 
 /// The solver state. `K` is the number of nodes per cell the hot loops run
@@ -304,6 +306,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 n: vec![[0.0; 4]; n_p],
                 grad: vec![[[0.0; 2]; 4]; n_p],
                 nodes: vec![[0; 4]; n_p],
+                affine: locate::Affine::new(&mesh),
             },
             grid,
             materials,

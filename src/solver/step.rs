@@ -361,6 +361,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
         {
             let (du, mesh, de) = (&self.grid.du, &self.mesh, &self.de);
             let sh = &mut self.shape;
+            let affine = &sh.affine;
             let (n_s, grad_s, nodes_s) = (
                 Shared::new(&mut sh.n),
                 Shared::new(&mut sh.grad),
@@ -394,7 +395,13 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     xp[0] += d[0];
                     xp[1] += d[1];
                     unsafe { *vol.get(i) *= 1.0 + de[i][0] + de[i][1] };
-                    if let Some((new, nn, g)) = locate::follow(mesh, *c as usize, *xp, *xip) {
+                    let cu = *c as usize;
+                    let followed = if affine.is_affine[cu] {
+                        affine.follow(mesh, cu, *xip, d)
+                    } else {
+                        locate::follow(mesh, cu, *xp, *xip)
+                    };
+                    if let Some((new, nn, g)) = followed {
                         // the common case: still in its cell, nodes unchanged
                         *xip = new;
                         *n = nn;
