@@ -137,6 +137,10 @@ pub struct Load {
     pub increment: f64,
     /// Largest pressure, Pa.
     pub max: f64,
+    /// Larger increments (up to 16 times) while the response stays elastic,
+    /// the case's increment once it softens.
+    #[serde(default)]
+    pub adaptive: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -186,6 +190,10 @@ impl Default for SolverOptions {
 pub struct Stop {
     /// Stop when the monitored settlement exceeds this, m.
     pub max_settlement: Option<f64>,
+    /// Stop this many load steps after the tangent ultimate load is found:
+    /// the headline answer is then known, and the run past collapse (most of
+    /// its time steps) is skipped.
+    pub steps_after_collapse: Option<usize>,
 }
 
 /// The particle nearest this point is the monitored one.

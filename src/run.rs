@@ -88,6 +88,10 @@ impl Summary {
             Stop::GravityNotConverged => "the self-weight stage did not converge".into(),
             Stop::Error { message } => format!("error: {message}"),
             Stop::Interrupted => "interrupted".into(),
+            Stop::Collapse { pressure } => format!(
+                "the tangent collapse at {:.1} kPa was found (stop.steps_after_collapse)",
+                pressure / 1e3
+            ),
         };
         s.push_str(&format!("stopped because {stop}\n"));
         s.push_str(&format!(
@@ -303,6 +307,8 @@ fn go<M: Material, const K: usize>(
         increment: case.load.as_ref().map_or(0.0, |l| l.increment),
         max_pressure: case.load.as_ref().map_or(0.0, |l| l.max),
         max_settlement: case.stop.max_settlement,
+        adaptive: case.load.as_ref().is_some_and(|l| l.adaptive),
+        steps_after_collapse: case.stop.steps_after_collapse,
     };
     let planned =
         (loading.max_pressure / loading.increment.max(f64::MIN_POSITIVE)).floor() as usize;

@@ -181,3 +181,49 @@ fn footing_default_case_is_near_pi_plus_2_and_a_finer_mesh_is_closer() {
         "0.5 m ({default}) must beat 1.0 m ({coarse})"
     );
 }
+
+/// Time to the answer: stopping a few load steps after the tangent collapse
+/// gives the same q_u, and adaptive increments give it to 0.5%, each with
+/// far fewer time steps.
+#[test]
+fn faster_answers_give_the_same_ultimate_load() {
+    let go = |name: &str, extra: &[&str]| {
+        let mut sets = vec![
+            "output.particles=false".to_string(),
+            "output.grid=false".into(),
+        ];
+        sets.extend(extra.iter().map(|s| s.to_string()));
+        let case = Case::default_case(&sets).unwrap();
+        run(
+            &case,
+            Path::new("default"),
+            &RunOptions {
+                out: out_dir(name),
+                progress: false,
+            },
+        )
+        .unwrap()
+    };
+    let full = go("full", &[]);
+    let early = go("early", &["stop.steps_after_collapse=5"]);
+    let adaptive = go(
+        "adaptive",
+        &["stop.steps_after_collapse=5", "load.adaptive=true"],
+    );
+    let q = full.qu_over_c.unwrap();
+    assert_eq!(early.qu_over_c, Some(q));
+    assert!(
+        matches!(early.stop, mpm::solver::quasi_static::Stop::Collapse { .. }),
+        "{:?}",
+        early.stop
+    );
+    assert!(
+        early.time_steps * 2 < full.time_steps,
+        "{} vs {}",
+        early.time_steps,
+        full.time_steps
+    );
+    let qa = adaptive.qu_over_c.unwrap();
+    assert!((qa / q - 1.0).abs() <= 0.005, "adaptive {qa} vs {q}");
+    assert!(adaptive.time_steps < early.time_steps && adaptive.load_steps * 2 < early.load_steps);
+}
