@@ -7,8 +7,6 @@ pub const STRESS: usize = 4;
 pub struct Particles {
     /// Current position.
     pub x: Vec<[f64; 2]>,
-    /// Position when seeded, for the total displacement.
-    pub x0: Vec<[f64; 2]>,
     pub volume: Vec<f64>,
     pub mass: Vec<f64>,
     /// Background cell holding the particle.
@@ -38,7 +36,6 @@ impl Particles {
     pub fn with_capacity(n: usize) -> Self {
         Particles {
             x: Vec::with_capacity(n),
-            x0: Vec::with_capacity(n),
             volume: Vec::with_capacity(n),
             mass: Vec::with_capacity(n),
             cell: Vec::with_capacity(n),
@@ -62,7 +59,6 @@ impl Particles {
         material: u16,
     ) {
         self.x.push(x);
-        self.x0.push(x);
         self.volume.push(volume);
         self.mass.push(mass);
         self.cell.push(cell);
@@ -72,10 +68,5 @@ impl Particles {
         self.stress.push([0.0; STRESS]);
         self.strain.push([0.0; 3]);
         self.eps_p.push(0.0);
-    }
-
-    /// Total displacement of particle `p`.
-    pub fn displacement(&self, p: usize) -> [f64; 2] {
-        [self.x[p][0] - self.x0[p][0], self.x[p][1] - self.x0[p][1]]
     }
 }
