@@ -91,6 +91,27 @@ impl Layout {
         l
     }
 
+    /// Capacity for the whole mesh, so that rebuilds never allocate.
+    pub fn reserve(&mut self, mesh: &Mesh) {
+        self.cells.reserve(mesh.n_cells());
+        self.fill.reserve(mesh.n_cells());
+        self.particles.offsets.reserve(mesh.n_cells() + 1);
+        let colours = self
+            .colour
+            .iter()
+            .copied()
+            .max()
+            .map_or(0, |c| c as usize + 1);
+        let mut count = vec![0usize; colours];
+        for &c in &self.colour {
+            count[c as usize] += 1;
+        }
+        self.by_colour.resize(colours, Vec::new());
+        for (list, n) in self.by_colour.iter_mut().zip(count) {
+            list.reserve(n);
+        }
+    }
+
     /// Redo the active cells, the particle rows and the colour lists for
     /// particles in `cells`. Only cells that were or are active are touched.
     pub fn rebuild(&mut self, _mesh: &Mesh, cells: &[u32]) {
@@ -341,6 +362,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
             mesh,
             p,
         };
+        // Room for every cell and node to become active: the step never grows a Vec.
+        s.layout.reserve(&s.mesh);
+        s.grid.active.reserve(n_nodes);
         for i in 0..n_p {
             s.refresh_shape(i);
         }

@@ -1,0 +1,84 @@
+//! The time step allocates nothing: after a warm-up, steps of a footing in
+//! large deformation (particles crossing cells, the active set rebuilt, EVS,
+//! Tresca) and of a small-strain case make no heap allocation at all.
+
+use mpm::case::Case;
+use mpm::material::{Model, Tresca};
+use mpm::run::setup;
+use mpm::solver::Solver;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: forwarded as is to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: forwarded as is to the system allocator.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: forwarded as is to the system allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn footing(mode: &str) -> Solver<Tresca, 4> {
+    // 100 to 400 particles: under one chunk, so the loops run inline
+    let case =
+        Case::default_case(&[format!("solver.mode={mode}"), "mesh.block.h=1.0".into()]).unwrap();
+    let (mesh, p, models) = setup(&case, Path::new("default")).unwrap();
+    let mats: Vec<Tresca> = models
+        .iter()
+        .filter_map(|m| {
+            if let Model::Tresca(t) = m {
+                Some(*t)
+            } else {
+                None
+            }
+        })
+        .collect();
+    Solver::<Tresca, 4>::new(mesh, p, mats, &case).unwrap()
+}
+
+#[test]
+fn time_steps_allocate_nothing() {
+    for mode in ["large", "small"] {
+        let mut s = footing(mode);
+        // far past collapse, so that particles cross cells and the active
+        // set is rebuilt during the counted steps
+        s.pressure = 900e3;
+        for _ in 0..50 {
+            s.step().unwrap();
+        }
+        let cells_before = s.p.cell.clone();
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        for _ in 0..2000 {
+            s.step().unwrap();
+        }
+        let made = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        let crossed = cells_before
+            .iter()
+            .zip(&s.p.cell)
+            .filter(|(a, b)| a != b)
+            .count();
+        if mode == "large" {
+            assert!(
+                crossed > 0,
+                "no particle changed cell: the test would not cover the rebuild"
+            );
+        }
+        assert_eq!(made, 0, "{mode}: {made} allocations in 2000 time steps");
+    }
+}
