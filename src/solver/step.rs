@@ -72,14 +72,14 @@ impl<M: Material, const K: usize> Solver<M, K> {
 
     /// Eq. 10-12: m_i = sum m_p N_ip, p_i = sum m_p N_ip v_p,
     /// F_int,i = sum B_ip^T sigma_p V_p, F_ext,i = sum N_ip (m_p g + t_p).
+    /// Gravity is uniform, so sum N_ip m_p g = m_i g: it needs no scatter.
     fn particle_to_grid(&mut self) {
         let g = &mut self.grid;
         {
-            let (mass, mom, fi, fe) = (
+            let (mass, mom, fi) = (
                 Shared::new(&mut g.mass),
                 Shared::new(&mut g.momentum),
                 Shared::new(&mut g.f_int),
-                Shared::new(&mut g.f_ext),
             );
             let active = &g.active;
             for_chunks(active.len(), |r| {
@@ -90,11 +90,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
                         *mass.get(n) = 0.0;
                         *mom.get(n) = [0.0; 2];
                         *fi.get(n) = [0.0; 2];
-                        *fe.get(n) = [0.0; 2];
                     }
                 }
             });
-            let grav = self.opts.gravity;
             let (p, sh, l) = (&self.p, &self.shape, &self.layout);
             for slots in &l.by_colour {
                 for_chunks(slots.len(), |r| {
@@ -117,15 +115,23 @@ impl<M: Material, const K: usize> Solver<M, K> {
                                     let f = fi.get(j);
                                     f[0] += vol * (s[0] * grad[a][0] + s[2] * grad[a][1]);
                                     f[1] += vol * (s[2] * grad[a][0] + s[1] * grad[a][1]);
-                                    let f = fe.get(j);
-                                    f[0] += mn * grav[0];
-                                    f[1] += mn * grav[1];
                                 }
                             }
                         }
                     }
                 });
             }
+        }
+        let grav = self.opts.gravity;
+        {
+            let (fe, mass, active) = (Shared::new(&mut g.f_ext), &g.mass, &g.active);
+            for_chunks(active.len(), |r| {
+                for &n in &active[r] {
+                    let n = n as usize;
+                    // SAFETY: each active node is in one chunk.
+                    unsafe { *fe.get(n) = [mass[n] * grav[0], mass[n] * grav[1]] };
+                }
+            });
         }
         let q = self.pressure;
         for lp in &self.loaded {
