@@ -100,7 +100,14 @@ impl<M: Material, const K: usize> Solver<M, K> {
         for k in 1..=max_steps {
             self.step()?;
             fe = ratio(self.residual, self.f_ext_norm);
-            ee = ratio(self.e_kin, self.w_ext);
+            // No positive work by the loads yet (a body that starts in
+            // equilibrium, as from K0, barely moves): nothing to measure the
+            // kinetic energy against, and the force criterion decides alone.
+            ee = if self.w_ext > 0.0 {
+                self.e_kin / self.w_ext
+            } else {
+                0.0
+            };
             if fe < ftol && ee < etol {
                 return Ok((true, k, fe, ee));
             }
