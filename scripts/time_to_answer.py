@@ -1,6 +1,5 @@
 #!/usr/bin/env python3
-"""Time to the answer: the same footing with and without the early stop and
-adaptive increments, on the 0.5 m block quads and the 0.2 m Gmsh quads.
+"""Time to the answer: the same footing with and without the early stop, on the 0.5 m block quads and the 0.2 m Gmsh quads.
 
     python3 scripts/time_to_answer.py [--out results/time_to_answer]
 
@@ -21,7 +20,6 @@ import make_meshes  # noqa: E402
 VARIANTS = [
     ("none", []),
     ("steps_after_collapse=5", ["stop.steps_after_collapse=5"]),
-    ("and adaptive", ["stop.steps_after_collapse=5", "load.adaptive=true"]),
 ]
 
 

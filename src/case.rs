@@ -137,10 +137,6 @@ pub struct Load {
     pub increment: f64,
     /// Largest pressure, Pa.
     pub max: f64,
-    /// Larger increments (up to 16 times) while the response stays elastic,
-    /// the case's increment once it softens.
-    #[serde(default)]
-    pub adaptive: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

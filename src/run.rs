@@ -307,7 +307,6 @@ fn go<M: Material, const K: usize>(
         increment: case.load.as_ref().map_or(0.0, |l| l.increment),
         max_pressure: case.load.as_ref().map_or(0.0, |l| l.max),
         max_settlement: case.stop.max_settlement,
-        adaptive: case.load.as_ref().is_some_and(|l| l.adaptive),
         steps_after_collapse: case.stop.steps_after_collapse,
     };
     let planned =

@@ -183,8 +183,7 @@ fn footing_default_case_is_near_pi_plus_2_and_a_finer_mesh_is_closer() {
 }
 
 /// Time to the answer: stopping a few load steps after the tangent collapse
-/// gives the same q_u, and adaptive increments give it to 0.5%, each with
-/// far fewer time steps.
+/// gives the same q_u with far fewer time steps.
 #[test]
 fn faster_answers_give_the_same_ultimate_load() {
     let go = |name: &str, extra: &[&str]| {
@@ -206,10 +205,6 @@ fn faster_answers_give_the_same_ultimate_load() {
     };
     let full = go("full", &[]);
     let early = go("early", &["stop.steps_after_collapse=5"]);
-    let adaptive = go(
-        "adaptive",
-        &["stop.steps_after_collapse=5", "load.adaptive=true"],
-    );
     let q = full.qu_over_c.unwrap();
     assert_eq!(early.qu_over_c, Some(q));
     assert!(
@@ -223,7 +218,4 @@ fn faster_answers_give_the_same_ultimate_load() {
         early.time_steps,
         full.time_steps
     );
-    let qa = adaptive.qu_over_c.unwrap();
-    assert!((qa / q - 1.0).abs() <= 0.005, "adaptive {qa} vs {q}");
-    assert!(adaptive.time_steps < early.time_steps && adaptive.load_steps * 2 < early.load_steps);
 }

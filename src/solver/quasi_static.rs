@@ -72,19 +72,9 @@ pub struct Loading {
     pub increment: f64,
     pub max_pressure: f64,
     pub max_settlement: Option<f64>,
-    /// Grow the increment (doubling, up to `ADAPTIVE_MAX` times the case's)
-    /// while the response stays elastic; the case's increment once it softens.
-    pub adaptive: bool,
     /// Stop this many load steps after the tangent ultimate load is found.
     pub steps_after_collapse: Option<usize>,
 }
-
-/// The largest adaptive increment, in case increments.
-pub const ADAPTIVE_MAX: u32 = 16;
-/// A load step whose slope ds/dq is softer than this times the secant slope
-/// s/q counts as no longer elastic. The margin covers the scatter of one
-/// step's slope under a 1% equilibrium tolerance (about 15%).
-pub const ELASTIC_SLOPE: f64 = 1.3;
 
 impl<M: Material, const K: usize> Solver<M, K> {
     /// Run time steps until the force error |F_ext - F_int| / |F_ext| and the
@@ -139,23 +129,14 @@ impl<M: Material, const K: usize> Solver<M, K> {
     ) -> std::io::Result<(Vec<StepRecord>, Stop)> {
         let mut records = Vec::new();
         // The stages: 0 is the self-weight, then the pressure steps.
-        // Pressures are whole multiples of the case's increment: `units` of it.
         let n = if l.increment > 0.0 {
-            (l.max_pressure / l.increment + 1e-9).floor() as u64
+            (l.max_pressure / l.increment + 1e-9).floor() as usize
         } else {
             0
         };
-        let (mut units, mut step_units) = (0u64, 1u64);
-        let (mut softened, mut last) = (false, (0.0, 0.0));
         let first = if l.gravity { 0 } else { 1 };
-        for k in first.. {
-            if k > 0 {
-                units += step_units;
-                if units > n {
-                    break;
-                }
-            }
-            self.pressure = units as f64 * l.increment.max(0.0);
+        for k in first..=n {
+            self.pressure = k as f64 * l.increment.max(0.0);
             let r = match self.equilibrate(l.force_tolerance, l.energy_tolerance, l.max_steps) {
                 Ok(r) => r,
                 Err(e) => {
@@ -207,18 +188,6 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 && records.iter().filter(|r| r.pressure > q).count() >= after
             {
                 return Ok((records, Stop::Collapse { pressure: q }));
-            }
-            if k > 0 {
-                let slope = (settlement - last.1) / (self.pressure - last.0);
-                let secant = settlement / self.pressure;
-                // once soft, stay at the case's increment to the end
-                softened |= slope > ELASTIC_SLOPE * secant;
-                step_units = if l.adaptive && !softened {
-                    (2 * step_units).min(ADAPTIVE_MAX as u64)
-                } else {
-                    1
-                };
-                last = (self.pressure, settlement);
             }
         }
         Ok((records, Stop::MaxLoad))
