@@ -122,16 +122,7 @@ pub fn bench(
                 seconds,
             )
         } else {
-            let mats: Vec<Tresca> = models
-                .iter()
-                .filter_map(|m| {
-                    if let crate::material::Model::Tresca(t) = m {
-                        Some(*t)
-                    } else {
-                        None
-                    }
-                })
-                .collect();
+            let mats: Vec<Tresca> = crate::material::Model::tresca_of(&models);
             // Under 400 kPa, where the soil below the footing edge yields.
             if kind == "footing-tri" {
                 measure(

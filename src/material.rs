@@ -172,6 +172,22 @@ pub enum Model {
     Tresca(Tresca),
 }
 
+impl Model {
+    /// The Tresca materials of a list, in order (the others left out).
+    pub fn tresca_of(models: &[Model]) -> Vec<Tresca> {
+        models
+            .iter()
+            .filter_map(|m| {
+                if let Model::Tresca(t) = m {
+                    Some(*t)
+                } else {
+                    None
+                }
+            })
+            .collect()
+    }
+}
+
 impl Material for Model {
     const PLASTIC: bool = true;
     #[inline]

@@ -255,18 +255,7 @@ pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, 
             .map(|m| *m.elastic())
             .collect::<Vec<Elastic>>()
     };
-    let tresca = || {
-        models
-            .iter()
-            .filter_map(|m| {
-                if let Model::Tresca(t) = m {
-                    Some(*t)
-                } else {
-                    None
-                }
-            })
-            .collect::<Vec<Tresca>>()
-    };
+    let tresca = || Model::tresca_of(&models);
     // Monomorphise the time step for the case: cell size and material.
     match (k4, all_elastic, all_tresca) {
         (true, true, _) => go::<Elastic, 4>(mesh, particles, elastic(), case, case_file, opts),

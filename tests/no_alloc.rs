@@ -39,16 +39,7 @@ fn footing(mode: &str) -> Solver<Tresca, 4> {
     let case =
         Case::default_case(&[format!("solver.mode={mode}"), "mesh.block.h=1.0".into()]).unwrap();
     let (mesh, p, models) = setup(&case, Path::new("default")).unwrap();
-    let mats: Vec<Tresca> = models
-        .iter()
-        .filter_map(|m| {
-            if let Model::Tresca(t) = m {
-                Some(*t)
-            } else {
-                None
-            }
-        })
-        .collect();
+    let mats: Vec<Tresca> = Model::tresca_of(&models);
     Solver::<Tresca, 4>::new(mesh, p, mats, &case).unwrap()
 }
 

@@ -221,16 +221,7 @@ fn heavy_grid_crossing_keeps_mass_and_stays_finite() {
     ])
     .unwrap();
     let (mesh, p, models) = setup(&case, Path::new("default")).unwrap();
-    let mats: Vec<Tresca> = models
-        .iter()
-        .filter_map(|m| {
-            if let mpm::material::Model::Tresca(t) = m {
-                Some(*t)
-            } else {
-                None
-            }
-        })
-        .collect();
+    let mats: Vec<Tresca> = mpm::material::Model::tresca_of(&models);
     let mut s = Solver::<Tresca, 4>::new(mesh, p, mats, &case).unwrap();
     let mass0: f64 = s.p.mass.iter().sum();
     // far past collapse: the footing punches in, particles cross cells

@@ -14,7 +14,7 @@
 //! taken in the same order whatever the thread count.
 
 use super::par::{Shared, for_chunks, sum_chunks};
-use super::{SolveError, Solver, locate};
+use super::{Layout, SolveError, Solver, locate};
 use crate::case::Mode;
 use crate::material::Material;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -23,6 +23,23 @@ use std::time::Instant;
 /// A speed no soil particle reaches in a quasi-static run; past it the
 /// explicit scheme has gone unstable.
 const MAX_SPEED: f64 = 1e3;
+
+/// Run `f` on every particle, cell colour by cell colour: within a colour
+/// no two cells share a node, so `f` may scatter to its cell's nodes while
+/// other chunks of the same colour run. Whole cells go to one chunk, and the
+/// order of the sums at a node is the same whatever the thread count.
+#[inline]
+fn by_colour(l: &Layout, f: impl Fn(usize) + Sync) {
+    for slots in &l.by_colour {
+        for_chunks(slots.len(), |r| {
+            for &slot in &slots[r] {
+                for &i in l.particles.row(slot as usize) {
+                    f(i as usize);
+                }
+            }
+        });
+    }
+}
 
 /// Seconds spent in each phase, when timing is on (`mpm bench`).
 #[derive(Clone, Debug, Default)]
@@ -93,34 +110,26 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     }
                 }
             });
-            let (p, sh, l) = (&self.p, &self.shape, &self.layout);
-            for slots in &l.by_colour {
-                for_chunks(slots.len(), |r| {
-                    for &slot in &slots[r] {
-                        for &i in l.particles.row(slot as usize) {
-                            let i = i as usize;
-                            let (m, v, vol, s) =
-                                (p.mass[i], p.velocity[i], p.volume[i], p.stress[i]);
-                            let (n, grad, nodes) = (&sh.n[i], &sh.grad[i], &sh.nodes[i]);
-                            for a in 0..K {
-                                let j = nodes[a] as usize;
-                                let mn = m * n[a];
-                                // SAFETY: cells of one colour share no node, and a
-                                // chunk holds whole cells.
-                                unsafe {
-                                    *mass.get(j) += mn;
-                                    let mo = mom.get(j);
-                                    mo[0] += mn * v[0];
-                                    mo[1] += mn * v[1];
-                                    let f = fi.get(j);
-                                    f[0] += vol * (s[0] * grad[a][0] + s[2] * grad[a][1]);
-                                    f[1] += vol * (s[2] * grad[a][0] + s[1] * grad[a][1]);
-                                }
-                            }
-                        }
+            let (p, sh) = (&self.p, &self.shape);
+            by_colour(&self.layout, |i| {
+                let (m, v, vol, s) = (p.mass[i], p.velocity[i], p.volume[i], p.stress[i]);
+                let (n, grad, nodes) = (&sh.n[i], &sh.grad[i], &sh.nodes[i]);
+                for a in 0..K {
+                    let j = nodes[a] as usize;
+                    let mn = m * n[a];
+                    // SAFETY: cells of one colour share no node, and a
+                    // chunk holds whole cells.
+                    unsafe {
+                        *mass.get(j) += mn;
+                        let mo = mom.get(j);
+                        mo[0] += mn * v[0];
+                        mo[1] += mn * v[1];
+                        let f = fi.get(j);
+                        f[0] += vol * (s[0] * grad[a][0] + s[2] * grad[a][1]);
+                        f[1] += vol * (s[2] * grad[a][0] + s[1] * grad[a][1]);
                     }
-                });
-            }
+                }
+            });
         }
         let grav = self.opts.gravity;
         {
@@ -235,24 +244,17 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     unsafe { *mom.get(n as usize) = [0.0; 2] };
                 }
             });
-            let (p, sh, l) = (&self.p, &self.shape, &self.layout);
-            for slots in &l.by_colour {
-                for_chunks(slots.len(), |r| {
-                    for &slot in &slots[r] {
-                        for &i in l.particles.row(slot as usize) {
-                            let i = i as usize;
-                            let (m, v) = (p.mass[i], p.velocity[i]);
-                            for a in 0..K {
-                                let mn = m * sh.n[i][a];
-                                // SAFETY: as in particle_to_grid.
-                                let mo = unsafe { mom.get(sh.nodes[i][a] as usize) };
-                                mo[0] += mn * v[0];
-                                mo[1] += mn * v[1];
-                            }
-                        }
-                    }
-                });
-            }
+            let (p, sh) = (&self.p, &self.shape);
+            by_colour(&self.layout, |i| {
+                let (m, v) = (p.mass[i], p.velocity[i]);
+                for a in 0..K {
+                    let mn = m * sh.n[i][a];
+                    // SAFETY: as in particle_to_grid.
+                    let mo = unsafe { mom.get(sh.nodes[i][a] as usize) };
+                    mo[0] += mn * v[0];
+                    mo[1] += mn * v[1];
+                }
+            });
         }
         let dt = self.opts.dt;
         let (vel, du) = (Shared::new(&mut g.velocity), Shared::new(&mut g.du));
