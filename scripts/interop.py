@@ -17,6 +17,9 @@ import gmsh
 import numpy as np
 import pyvista as pv
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import make_fixtures  # noqa: E402
+
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 MPM = os.path.join(ROOT, "target", "release", "mpm")
 FAILS = []
@@ -40,37 +43,24 @@ def mpm(*args):
 def build(kind):
     g = gmsh.model.geo
     if kind == "mixed":
-        p = [g.addPoint(x, y, 0, 0.3) for x, y in [(0, 0), (1, 0), (2, 0), (2, 1), (1, 1), (0, 1)]]
-        l = [g.addLine(p[i], p[(i + 1) % 6]) for i in range(6)]
-        mid = g.addLine(p[1], p[4])
-        s1 = g.addPlaneSurface([g.addCurveLoop([l[0], mid, l[4], l[5]])])
-        s2 = g.addPlaneSurface([g.addCurveLoop([l[1], l[2], l[3], -mid])])
-        g.synchronize()
-        for c in (l[0], mid, l[4], l[5]):
-            gmsh.model.mesh.setTransfiniteCurve(c, 5)
-        gmsh.model.mesh.setTransfiniteSurface(s1)
-        gmsh.model.mesh.setRecombine(2, s1)
-        gmsh.model.addPhysicalGroup(2, [s1, s2], name="soil")
-        gmsh.model.addPhysicalGroup(2, [s2], name="clay")
-        gmsh.model.addPhysicalGroup(1, [l[5]], name="symmetry")
-        gmsh.model.addPhysicalGroup(1, [l[0], l[1]], name="bottom")
-        gmsh.model.addPhysicalGroup(0, [p[3]], name="corner")
-    else:
-        p = [g.addPoint(x, y, 0, 0.4) for x, y in [(0, 0), (3, 0), (3, 2), (0, 2)]]
-        l = [g.addLine(p[i], p[(i + 1) % 4]) for i in range(4)]
-        s = g.addPlaneSurface([g.addCurveLoop(l)])
-        g.synchronize()
-        if kind == "quad":
-            gmsh.model.mesh.setTransfiniteCurve(l[0], 8)
-            gmsh.model.mesh.setTransfiniteCurve(l[2], 8)
-            gmsh.model.mesh.setTransfiniteCurve(l[1], 6)
-            gmsh.model.mesh.setTransfiniteCurve(l[3], 6)
-            gmsh.model.mesh.setTransfiniteSurface(s)
-            gmsh.model.mesh.setRecombine(2, s)
-        gmsh.model.addPhysicalGroup(2, [s], name="soil")
-        gmsh.model.addPhysicalGroup(1, [l[0]], name="bottom")
-        gmsh.model.addPhysicalGroup(1, [l[2]], name="top")
-        gmsh.model.addPhysicalGroup(1, [l[1], l[3]], name="sides")
+        # the fixtures' mixed model: quads and triangles, sparse node tags
+        make_fixtures.mixed_model()
+        return
+    p = [g.addPoint(x, y, 0, 0.4) for x, y in [(0, 0), (3, 0), (3, 2), (0, 2)]]
+    l = [g.addLine(p[i], p[(i + 1) % 4]) for i in range(4)]
+    s = g.addPlaneSurface([g.addCurveLoop(l)])
+    g.synchronize()
+    if kind == "quad":
+        gmsh.model.mesh.setTransfiniteCurve(l[0], 8)
+        gmsh.model.mesh.setTransfiniteCurve(l[2], 8)
+        gmsh.model.mesh.setTransfiniteCurve(l[1], 6)
+        gmsh.model.mesh.setTransfiniteCurve(l[3], 6)
+        gmsh.model.mesh.setTransfiniteSurface(s)
+        gmsh.model.mesh.setRecombine(2, s)
+    gmsh.model.addPhysicalGroup(2, [s], name="soil")
+    gmsh.model.addPhysicalGroup(1, [l[0]], name="bottom")
+    gmsh.model.addPhysicalGroup(1, [l[2]], name="top")
+    gmsh.model.addPhysicalGroup(1, [l[1], l[3]], name="sides")
     gmsh.model.mesh.generate(2)
 
 
@@ -175,5 +165,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     main()

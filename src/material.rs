@@ -5,8 +5,6 @@
 /// A constitutive update, generic so that elastic-only cases skip the
 /// return mapping at compile time.
 pub trait Material: Send + Sync + Clone + std::fmt::Debug {
-    /// Whether the model can yield (false lets the solver skip plastic output).
-    const PLASTIC: bool;
     /// Update `stress` by the strain increment `de`, adding to `eps_p` the
     /// equivalent plastic strain increment.
     fn update(&self, stress: &mut [f64; 4], de: [f64; 3], eps_p: &mut f64);
@@ -47,7 +45,6 @@ impl Elastic {
 }
 
 impl Material for Elastic {
-    const PLASTIC: bool = false;
     #[inline]
     fn update(&self, stress: &mut [f64; 4], de: [f64; 3], _eps_p: &mut f64) {
         self.add_increment(stress, de);
@@ -155,7 +152,6 @@ impl Tresca {
 }
 
 impl Material for Tresca {
-    const PLASTIC: bool = true;
     #[inline]
     fn update(&self, stress: &mut [f64; 4], de: [f64; 3], eps_p: &mut f64) {
         self.update_with_return(stress, de, eps_p);
@@ -189,7 +185,6 @@ impl Model {
 }
 
 impl Material for Model {
-    const PLASTIC: bool = true;
     #[inline]
     fn update(&self, stress: &mut [f64; 4], de: [f64; 3], eps_p: &mut f64) {
         match self {

@@ -5,13 +5,10 @@ use mpm::case::{Case, Mode};
 use mpm::material::Elastic;
 use mpm::run::{PI_PLUS_2, RunOptions, run, setup};
 use mpm::solver::Solver;
-use std::path::{Path, PathBuf};
+mod common;
 
-fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mpm-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use common::out_dir;
+use std::path::Path;
 
 const COLUMN: &str = include_str!("../cases/column.toml");
 
@@ -105,33 +102,7 @@ fn elastic_column_under_self_weight_triangles() {
 /// integration without EVS locks (far stiffer); EVS frees it.
 #[test]
 fn evs_frees_the_locked_footing() {
-    let settle = |evs: bool| {
-        let sets = [
-            format!("solver.evs={evs}"),
-            "solver.mode=small".to_string(),
-            "gravity.enabled=false".into(),
-            "load.increment=20e3".into(),
-            "load.max=20e3".into(),
-            "solver.force_tolerance=1e-4".into(),
-            "solver.energy_tolerance=1e-6".into(),
-            "output.particles=false".into(),
-            "output.grid=false".into(),
-        ];
-        let mut case = Case::default_case(&sets).unwrap();
-        case.materials[0].model = mpm::case::ModelKind::Elastic;
-        case.materials[0].cohesion = None;
-        let out = out_dir(&format!("lock-{evs}"));
-        let s = run(
-            &case,
-            Path::new("default"),
-            &RunOptions {
-                out,
-                progress: false,
-            },
-        )
-        .unwrap();
-        s.settlement_m
-    };
+    let settle = |evs: bool| common::elastic_footing_settlement(0.495, evs, 1e-4);
     let (with, without) = (settle(true), settle(false));
     assert!(with > 0.0 && without > 0.0);
     assert!(

@@ -2,17 +2,14 @@
 //! numbers, near-incompressibility, particles pushed out of the mesh, and
 //! bit-identical results for any thread count.
 
+use common::out_dir;
 use mpm::case::Case;
 use mpm::material::{Elastic, Material, Tresca};
-use mpm::run::{RunOptions, run, setup};
+use mpm::run::setup;
 use mpm::solver::{SolveError, Solver};
-use std::path::{Path, PathBuf};
+mod common;
 
-fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mpm-stab-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use std::path::Path;
 
 const BAR: &str = r#"
 [mesh.block]
@@ -143,33 +140,7 @@ fn courant_numbers_from_0_1_to_1_agree() {
 }
 
 fn footing_settlement(nu: f64, evs: bool) -> f64 {
-    let sets = [
-        format!("solver.evs={evs}"),
-        "solver.mode=small".to_string(),
-        "gravity.enabled=false".into(),
-        "load.increment=20e3".into(),
-        "load.max=20e3".into(),
-        "solver.force_tolerance=1e-5".into(),
-        "solver.energy_tolerance=1e-8".into(),
-        "solver.max_steps_per_load_step=400000".into(),
-        "output.particles=false".into(),
-        "output.grid=false".into(),
-    ];
-    let mut case = Case::default_case(&sets).unwrap();
-    case.materials[0].nu = nu;
-    case.materials[0].model = mpm::case::ModelKind::Elastic;
-    case.materials[0].cohesion = None;
-    let s = run(
-        &case,
-        Path::new("default"),
-        &RunOptions {
-            out: out_dir(&format!("nu-{nu}-{evs}")),
-            progress: false,
-        },
-    )
-    .unwrap();
-    assert!(s.settlement_m.is_finite() && s.settlement_m > 0.0);
-    s.settlement_m
+    common::elastic_footing_settlement(nu, evs, 1e-5)
 }
 
 #[test]

@@ -171,8 +171,7 @@ pub struct LoadPoint {
     /// Force per unit pressure, N/m per Pa.
     pub force: [f64; 2],
     pub offset: [f64; 2],
-    /// Cell, shape functions and nodes at the surface point.
-    pub cell: u32,
+    /// Shape functions and nodes at the surface point.
     pub n: [f64; 4],
     pub nodes: [u32; 4],
 }
@@ -515,7 +514,6 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 particle: i as u32,
                 force: f,
                 offset: offset[i],
-                cell: self.p.cell[i],
                 n: [0.0; 4],
                 nodes: [0; 4],
             })
@@ -545,7 +543,6 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 xi = self.p.xi[i];
             }
             let (n, _) = locate::shape_at(&self.mesh, c as usize, xi);
-            lp.cell = c;
             lp.n = n;
             lp.nodes = locate::padded_nodes(&self.mesh, c as usize);
         }

@@ -50,7 +50,6 @@ pub struct View<'a> {
     pub grid: &'a Grid,
     pub pressure: f64,
     pub time_steps: u64,
-    pub plastic: bool,
 }
 
 /// Receives every load step (for the CSV, frames and progress).
@@ -116,7 +115,6 @@ impl<M: Material, const K: usize> Solver<M, K> {
             grid: &self.grid,
             pressure: self.pressure,
             time_steps: self.steps,
-            plastic: M::PLASTIC,
         }
     }
 
