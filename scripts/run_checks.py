@@ -13,17 +13,22 @@ import pyvista as pv
 
 
 def check_all(mpm, check, tmp):
-    for cells in ("quad", "tri"):
+    # the quads run to collapse, so that particles cross cells and are
+    # reordered in memory: frames must still list them in seed order
+    for cells, h, load_max in (("quad", "0.5", "700e3"), ("tri", "1.0", "60e3")):
         out = os.path.join(tmp, f"run-{cells}")
-        mpm("run", "-q", "--set", "mesh.block.h=1.0", "--set", f"mesh.block.cells={cells}",
-            "--set", "load.max=60e3", "--set", "output.every=10", "--out", out)
+        mpm("run", "-q", "--set", f"mesh.block.h={h}", "--set", f"mesh.block.cells={cells}",
+            "--set", f"load.max={load_max}", "--set", "output.every=20", "--out", out)
         summary = json.load(open(os.path.join(out, "summary.json")))
         rows = list(csv.DictReader(open(os.path.join(out, "load_displacement.csv"))))
         check(len(rows) == summary["load_steps"] + 1, f"{out}: a CSV row per load step and the self-weight stage")
         reader = pv.get_reader(os.path.join(out, "particles.pvd"))
         times = list(reader.time_values)
         check(len(times) >= 2, f"{out}: particle frames {times}")
+        if cells == "quad":
+            check(summary["particle_reorders"] > 0, f"{out}: particles reordered {summary['particle_reorders']} times")
         mass0 = None
+        first = None
         for t in times:
             reader.set_active_time_value(t)
             p = reader.read()[0]
@@ -34,6 +39,13 @@ def check_all(mpm, check, tmp):
             for name in ("displacement", "velocity", "stress_xx", "stress_yy", "stress_xy", "stress_zz",
                          "strain_xx", "eps_p", "mean_stress", "deviatoric_stress", "volume", "cell", "material"):
                 check(name in p.point_data and np.all(np.isfinite(p.point_data[name])), f"{out} t={t}: field {name}")
+            # within the pressure stage, a particle's motion between frames is
+            # its displacement's change: the same index is the same particle
+            if t > 0:
+                x, u = np.asarray(p.points)[:, :2], np.asarray(p.point_data["displacement"])[:, :2]
+                first = (x, u) if first is None else first
+                moved = (x - first[0]) - (u - first[1])
+                check(np.abs(moved).max() < 1e-9, f"{out} t={t}: particles keep their index across frames")
         # the last frame holds the final state: the monitored settlement, exactly
         u = np.asarray(p.point_data["displacement"])[summary["monitor_particle"]]
         check(-u[1] == summary["settlement_m"], f"{out}: settlement {-u[1]} in the VTU vs {summary['settlement_m']}")

@@ -22,6 +22,9 @@ pub struct Particles {
     pub strain: Vec<[f64; 3]>,
     /// Equivalent plastic strain.
     pub eps_p: Vec<f64>,
+    /// Seed index: the solver keeps particles in cell order, output writes
+    /// them in this order.
+    pub id: Vec<u32>,
 }
 
 impl Particles {
@@ -45,6 +48,7 @@ impl Particles {
             stress: Vec::with_capacity(n),
             strain: Vec::with_capacity(n),
             eps_p: Vec::with_capacity(n),
+            id: Vec::with_capacity(n),
         }
     }
 
@@ -68,5 +72,19 @@ impl Particles {
         self.stress.push([0.0; STRESS]);
         self.strain.push([0.0; 3]);
         self.eps_p.push(0.0);
+        self.id.push(self.id.len() as u32);
+    }
+
+    /// Index of each seed index in the arrays, if the order is not the seed
+    /// order.
+    pub fn seed_order(&self) -> Option<Vec<u32>> {
+        if self.id.iter().enumerate().all(|(k, &i)| k == i as usize) {
+            return None;
+        }
+        let mut at = vec![0u32; self.len()];
+        for (k, &i) in self.id.iter().enumerate() {
+            at[i as usize] = k as u32;
+        }
+        Some(at)
     }
 }

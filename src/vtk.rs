@@ -150,7 +150,7 @@ pub struct Grid<'a> {
 
 impl<'a> Grid<'a> {
     /// Points as VTK vertex cells, the usual way to show particles.
-    pub fn points_as_vertices(xy: &'a [[f64; 2]]) -> Self {
+    pub fn points_as_vertices(xy: &[[f64; 2]]) -> Self {
         let n = xy.len();
         Grid {
             points: points_xy(xy),

@@ -48,26 +48,31 @@ fn time_steps_allocate_nothing() {
     for mode in ["large", "small"] {
         let mut s = footing(mode);
         // far past collapse, so that particles cross cells and the active
-        // set is rebuilt during the counted steps
+        // set is rebuilt during the counted steps; reorder on every change
         s.pressure = 900e3;
+        s.reorder.fraction = 0.0;
         for _ in 0..50 {
             s.step().unwrap();
         }
         let cells_before = s.p.cell.clone();
+        let ids_before = s.p.id.clone();
+        let reorders = s.reorder.count;
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         for _ in 0..2000 {
             s.step().unwrap();
         }
         let made = ALLOCATIONS.load(Ordering::Relaxed) - before;
-        let crossed = cells_before
-            .iter()
-            .zip(&s.p.cell)
-            .filter(|(a, b)| a != b)
+        let mut at = vec![0; s.p.len()];
+        for (k, &i) in ids_before.iter().enumerate() {
+            at[i as usize] = k;
+        }
+        let crossed = (0..s.p.len())
+            .filter(|&k| cells_before[at[s.p.id[k] as usize]] != s.p.cell[k])
             .count();
         if mode == "large" {
             assert!(
-                crossed > 0,
-                "no particle changed cell: the test would not cover the rebuild"
+                crossed > 0 && s.reorder.count > reorders,
+                "no particle changed cell: the test would not cover the rebuild and the reorder"
             );
         }
         assert_eq!(made, 0, "{mode}: {made} allocations in 2000 time steps");

@@ -202,8 +202,8 @@ fn heavy_grid_crossing_keeps_mass_and_stays_finite() {
     for _ in 0..4000 {
         s.step().unwrap();
     }
-    for (a, b) in cells0.iter().zip(&s.p.cell) {
-        crossed += (a != b) as usize;
+    for (k, &c) in s.p.cell.iter().enumerate() {
+        crossed += (cells0[s.p.id[k] as usize] != c) as usize;
     }
     assert!(crossed > 20, "only {crossed} particles changed cell");
     let mass: f64 = s.p.mass.iter().sum();
@@ -215,6 +215,50 @@ fn heavy_grid_crossing_keeps_mass_and_stays_finite() {
     );
     assert!(s.p.stress.iter().flatten().all(|v| v.is_finite()));
     assert!(s.settlement() > 0.1, "settlement {}", s.settlement());
+}
+
+/// The footing punched far past collapse, `steps` time steps, with the
+/// particles reordered into cell order once `fraction` of them moved.
+fn punched_footing(fraction: f64, steps: usize) -> Solver<Tresca, 4> {
+    let case =
+        Case::default_case(&["mesh.block.h=0.5".into(), "gravity.enabled=false".into()]).unwrap();
+    let (mesh, p, models) = setup(&case, Path::new("default")).unwrap();
+    let mats: Vec<Tresca> = mpm::material::Model::tresca_of(&models);
+    let mut s = Solver::<Tresca, 4>::new(mesh, p, mats, &case).unwrap();
+    s.reorder.fraction = fraction;
+    s.pressure = 900e3;
+    for _ in 0..steps {
+        s.step().unwrap();
+    }
+    s
+}
+
+#[test]
+fn reordering_particles_in_memory_changes_no_bit_of_the_result() {
+    let never = punched_footing(f64::INFINITY, 3000);
+    let often = punched_footing(0.01, 3000);
+    assert_eq!(never.reorder.count, 0);
+    assert!(never.p.id.iter().enumerate().all(|(k, &i)| k == i as usize));
+    assert!(often.reorder.count >= 3, "{} reorders", often.reorder.count);
+    // kept in cell order: cells ascend along memory, up to the last moves
+    let descents = often.p.cell.windows(2).filter(|w| w[1] < w[0]).count();
+    assert!(descents < often.p.len() / 50, "{descents} out of order");
+    // the same particle, seed index k, has the same bits either way
+    let at = often.p.seed_order().expect("reordered");
+    for (k, &j) in at.iter().enumerate() {
+        let j = j as usize;
+        assert_eq!(often.p.id[j] as usize, k);
+        assert_eq!(never.p.x[k], often.p.x[j], "particle {k}");
+        assert_eq!(never.p.stress[k], often.p.stress[j], "particle {k}");
+        assert_eq!(never.p.cell[k], often.p.cell[j], "particle {k}");
+        assert_eq!(never.u[k], often.u[j], "particle {k}");
+    }
+    assert_eq!(never.settlement(), often.settlement());
+    assert!(
+        never.settlement() > 0.05,
+        "settlement {}",
+        never.settlement()
+    );
 }
 
 #[test]

@@ -100,15 +100,22 @@ impl RunWriter {
         Ok(())
     }
 
+    /// The particles in seed order, whatever order the solver keeps them in,
+    /// so that index k is the same particle in every frame.
     fn particle_grid<'a>(&self, v: &View<'a>, time: f64) -> Grid<'a> {
         let p = v.p;
-        let mut g = Grid::points_as_vertices(&p.x);
+        let at = p.seed_order();
+        let x = seed_ordered(&p.x, &at);
+        let mut g = Grid::points_as_vertices(&x);
         g.time = Some(time);
         let vec3 = |x: &[[f64; 2]]| {
-            x.iter()
+            seed_ordered(x, &at)
+                .iter()
                 .flat_map(|a| [a[0], a[1], 0.0])
                 .collect::<Vec<f64>>()
         };
+        let stress = seed_ordered(&p.stress, &at);
+        let scalars = |name: &'static str, v: Cow<'a, [f64]>| Array::new(name, 1, Values::F64(v));
         if self.wants("displacement") {
             g.point_data
                 .push(Array::owned_f64("displacement", 3, vec3(v.u)));
@@ -125,54 +132,63 @@ impl RunWriter {
                 g.point_data.push(Array::owned_f64(
                     *name,
                     1,
-                    p.stress.iter().map(|s| s[k]).collect(),
+                    stress.iter().map(|s| s[k]).collect(),
                 ));
             }
         }
         if self.wants("strain") {
+            let strain = seed_ordered(&p.strain, &at);
             for (k, name) in ["strain_xx", "strain_yy", "strain_xy"].iter().enumerate() {
                 g.point_data.push(Array::owned_f64(
                     *name,
                     1,
-                    p.strain.iter().map(|s| s[k]).collect(),
+                    strain.iter().map(|s| s[k]).collect(),
                 ));
             }
         }
         if self.wants("eps_p") {
-            g.point_data.push(Array::scalars_f64("eps_p", &p.eps_p));
+            g.point_data
+                .push(scalars("eps_p", seed_ordered(&p.eps_p, &at)));
         }
         if self.wants("mean_stress") {
             g.point_data.push(Array::owned_f64(
                 "mean_stress",
                 1,
-                p.stress
-                    .iter()
-                    .map(|s| (s[0] + s[1] + s[3]) / 3.0)
-                    .collect(),
+                stress.iter().map(|s| (s[0] + s[1] + s[3]) / 3.0).collect(),
             ));
         }
         if self.wants("deviatoric_stress") {
             g.point_data.push(Array::owned_f64(
                 "deviatoric_stress",
                 1,
-                p.stress.iter().map(deviatoric).collect(),
+                stress.iter().map(deviatoric).collect(),
             ));
         }
         if self.wants("volume") {
-            g.point_data.push(Array::scalars_f64("volume", &p.volume));
+            g.point_data
+                .push(scalars("volume", seed_ordered(&p.volume, &at)));
         }
         if self.wants("mass") {
-            g.point_data.push(Array::scalars_f64("mass", &p.mass));
+            g.point_data
+                .push(scalars("mass", seed_ordered(&p.mass, &at)));
         }
         if self.wants("cell") {
-            g.point_data
-                .push(Array::new("cell", 1, Values::U32(Cow::Borrowed(&p.cell))));
+            g.point_data.push(Array::new(
+                "cell",
+                1,
+                Values::U32(seed_ordered(&p.cell, &at)),
+            ));
         }
         if self.wants("material") {
             g.point_data.push(Array::new(
                 "material",
                 1,
-                Values::I32(Cow::Owned(p.material.iter().map(|&m| m as i32).collect())),
+                Values::I32(Cow::Owned(
+                    seed_ordered(&p.material, &at)
+                        .iter()
+                        .map(|&m| m as i32)
+                        .collect(),
+                )),
             ));
         }
         g
@@ -220,6 +236,18 @@ impl RunWriter {
 }
 
 /// sqrt(3 J2) over the three principal directions (von Mises q).
+/// `v` in seed order: borrowed when it already is, else gathered through
+/// `at` (the index of each seed index, [`crate::particles::Particles::seed_order`]).
+fn seed_ordered<'a, T: Copy>(v: &'a [T], at: &Option<Vec<u32>>) -> Cow<'a, [T]>
+where
+    [T]: ToOwned<Owned = Vec<T>>,
+{
+    match at {
+        None => Cow::Borrowed(v),
+        Some(at) => Cow::Owned(at.iter().map(|&k| v[k as usize]).collect()),
+    }
+}
+
 pub fn deviatoric(s: &[f64; 4]) -> f64 {
     let p = (s[0] + s[1] + s[3]) / 3.0;
     let (dx, dy, dz) = (s[0] - p, s[1] - p, s[3] - p);

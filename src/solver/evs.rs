@@ -73,23 +73,21 @@ impl Evs {
         });
         // 2. nodal value, weighted by the cell areas Omega_e (Eq. 17); one
         //    colour at a time, as the particle-to-grid scatter
-        for slots in &layout.by_colour {
-            for_chunks(slots.len(), |r| {
-                for &k in &slots[r] {
-                    let c = cells[k as usize] as usize;
-                    // SAFETY: this cell only, written in step 1.
-                    let dv = unsafe { *cell_dv.get(c) };
-                    let omega = mesh.areas[c];
-                    for &n in &mesh.cells[c][..mesh.kinds[c].nodes()] {
-                        // SAFETY: cells of one colour share no node.
-                        unsafe {
-                            *node_dv.get(n as usize) += dv * omega;
-                            *node_w.get(n as usize) += omega;
-                        }
+        layout.for_blocks(|slots| {
+            for k in slots {
+                let c = cells[k] as usize;
+                // SAFETY: this cell only, written in step 1.
+                let dv = unsafe { *cell_dv.get(c) };
+                let omega = mesh.areas[c];
+                for &n in &mesh.cells[c][..mesh.kinds[c].nodes()] {
+                    // SAFETY: blocks of one colour share no node.
+                    unsafe {
+                        *node_dv.get(n as usize) += dv * omega;
+                        *node_w.get(n as usize) += omega;
                     }
                 }
-            });
-        }
+            }
+        });
         // 3. the cell's enhanced value, the mean of its nodes' (Eq. 18), and
         // 4. each particle's normal strains corrected to it (Eq. 19)
         let de = Shared::new(de);

@@ -2,16 +2,20 @@
 //! quasi-static load stepping in [`quasi_static`].
 
 pub mod evs;
+pub mod layout;
 pub mod locate;
 pub mod par;
 pub mod quasi_static;
+pub mod reorder;
 pub mod step;
 
 use crate::case::{Case, InitialStress, LoadOn, Mode};
 use crate::material::Material;
-use crate::mesh::{Csr, Mesh, NONE};
+use crate::mesh::Mesh;
 use crate::particles::Particles;
 use std::fmt;
+
+pub use layout::Layout;
 
 /// Why a run stopped early with an error, with where it happened.
 #[derive(Debug, Clone)]
@@ -61,104 +65,6 @@ pub struct Grid {
     /// Nodes of cells holding particles.
     pub active: Vec<u32>,
     pub is_active: Vec<bool>,
-}
-
-/// Where the material is: the active cells (sorted), each one's slot, the
-/// particles of each slot, and the slots of each cell colour.
-#[derive(Clone, Debug, Default)]
-pub struct Layout {
-    pub cells: Vec<u32>,
-    /// Per mesh cell, its index in `cells`, or NONE.
-    pub slot: Vec<u32>,
-    /// Row k: the particles of `cells[k]`.
-    pub particles: Csr,
-    /// Colour of every mesh cell: cells of one colour share no node.
-    pub colour: Vec<u8>,
-    /// Per colour, the slots of its active cells.
-    pub by_colour: Vec<Vec<u32>>,
-    fill: Vec<u32>,
-}
-
-impl Layout {
-    /// A layout for particles in `cells` on `mesh`.
-    pub fn new(mesh: &Mesh, cells: &[u32]) -> Self {
-        let mut l = Layout {
-            colour: par::colour_cells(&mesh.cells, &mesh.kinds, &mesh.node_cells),
-            slot: vec![NONE; mesh.n_cells()],
-            ..Default::default()
-        };
-        l.rebuild(mesh, cells);
-        l
-    }
-
-    /// Capacity for the whole mesh, so that rebuilds never allocate.
-    pub fn reserve(&mut self, mesh: &Mesh) {
-        self.cells.reserve(mesh.n_cells());
-        self.fill.reserve(mesh.n_cells());
-        self.particles.offsets.reserve(mesh.n_cells() + 1);
-        let colours = self
-            .colour
-            .iter()
-            .copied()
-            .max()
-            .map_or(0, |c| c as usize + 1);
-        let mut count = vec![0usize; colours];
-        for &c in &self.colour {
-            count[c as usize] += 1;
-        }
-        self.by_colour.resize(colours, Vec::new());
-        for (list, n) in self.by_colour.iter_mut().zip(count) {
-            list.reserve(n);
-        }
-    }
-
-    /// Redo the active cells, the particle rows and the colour lists for
-    /// particles in `cells`. Only cells that were or are active are touched.
-    pub fn rebuild(&mut self, _mesh: &Mesh, cells: &[u32]) {
-        for &c in &self.cells {
-            self.slot[c as usize] = NONE;
-        }
-        self.cells.clear();
-        for &c in cells {
-            if self.slot[c as usize] == NONE {
-                self.slot[c as usize] = 0;
-                self.cells.push(c);
-            }
-        }
-        self.cells.sort_unstable();
-        for (k, &c) in self.cells.iter().enumerate() {
-            self.slot[c as usize] = k as u32;
-        }
-        // Particles of each active cell, in particle order (a counting sort).
-        let rows = &mut self.particles;
-        rows.offsets.clear();
-        rows.offsets.resize(self.cells.len() + 1, 0);
-        for &c in cells {
-            rows.offsets[self.slot[c as usize] as usize + 1] += 1;
-        }
-        for k in 0..self.cells.len() {
-            rows.offsets[k + 1] += rows.offsets[k];
-        }
-        self.fill.clear();
-        self.fill
-            .extend_from_slice(&rows.offsets[..self.cells.len()]);
-        rows.items.resize(cells.len(), 0);
-        for (i, &c) in cells.iter().enumerate() {
-            let s = self.slot[c as usize] as usize;
-            rows.items[self.fill[s] as usize] = i as u32;
-            self.fill[s] += 1;
-        }
-        for list in &mut self.by_colour {
-            list.clear();
-        }
-        for (k, &c) in self.cells.iter().enumerate() {
-            let colour = self.colour[c as usize] as usize;
-            if self.by_colour.len() <= colour {
-                self.by_colour.resize(colour + 1, Vec::new());
-            }
-            self.by_colour[colour].push(k as u32);
-        }
-    }
 }
 
 /// A particle carrying part of a surface pressure. The force acts at the
@@ -219,6 +125,7 @@ pub struct Solver<M: Material, const K: usize> {
     pub evs: evs::Evs,
     /// Which cells and nodes hold material, and the particles of each cell.
     pub layout: Layout,
+    pub reorder: reorder::Reorder,
     /// Chunk sums of the parallel reductions, kept between steps.
     pub partials: Vec<[f64; 3]>,
     /// Seconds per phase, when asked for (`mpm bench`).
@@ -345,11 +252,8 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 if case.solver.evs { n_cells } else { 0 },
                 if case.solver.evs { n_nodes } else { 0 },
             ),
-            layout: Layout {
-                colour: par::colour_cells(&mesh.cells, &mesh.kinds, &mesh.node_cells),
-                slot: vec![NONE; n_cells],
-                ..Default::default()
-            },
+            layout: Layout::empty(&mesh),
+            reorder: reorder::Reorder::new(n_p),
             partials: Vec::new(),
             timing: None,
             steps: 0,
@@ -362,7 +266,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
             p,
         };
         // Room for every cell and node to become active: the step never grows a Vec.
-        s.layout.reserve(&s.mesh);
+        s.layout.reserve(&s.mesh, n_p);
         s.grid.active.reserve(n_nodes);
         for i in 0..n_p {
             s.refresh_shape(i);
@@ -405,7 +309,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
         }
         g.active.clear();
         let l = &mut self.layout;
-        l.rebuild(&self.mesh, &self.p.cell);
+        l.rebuild(&self.mesh, &self.p.cell, &self.p.id);
         for &c in &l.cells {
             let kind = self.mesh.kinds[c as usize].nodes();
             for &n in &self.mesh.cells[c as usize][..kind] {
@@ -529,7 +433,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
             // the surface point is on the particle's cell's edge, or near it
             let (mut c, mut xi) =
                 locate::find_cell(&self.mesh, self.p.cell[i], x).ok_or(SolveError::LeftMesh {
-                    particle: i,
+                    particle: self.p.id[i] as usize,
                     x,
                     step: self.steps,
                 })?;

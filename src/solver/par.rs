@@ -49,7 +49,7 @@ pub fn sum_chunks<const N: usize>(
 }
 
 /// A slice that chunks of a parallel loop write to at indices no other chunk
-/// touches: particles of its own range, or the nodes of cells of one colour.
+/// touches: particles of its own range, or the nodes of blocks of one colour.
 #[derive(Clone, Copy)]
 pub struct Shared<T> {
     ptr: *mut T,
@@ -81,60 +81,9 @@ impl<T> Shared<T> {
     }
 }
 
-/// Colour the cells so that no two cells of one colour share a node
-/// (greedy, in cell order): the scatter to the nodes of one colour's cells
-/// then needs no atomics and no locks.
-pub fn colour_cells(
-    cells: &[[u32; 4]],
-    kinds: &[crate::mesh::CellKind],
-    node_cells: &crate::mesh::Csr,
-) -> Vec<u8> {
-    let mut colour = vec![u8::MAX; cells.len()];
-    for c in 0..cells.len() {
-        let mut used = 0u64;
-        for &n in &cells[c][..kinds[c].nodes()] {
-            for &o in node_cells.row(n as usize) {
-                let k = colour[o as usize];
-                if k != u8::MAX {
-                    used |= 1 << k;
-                }
-            }
-        }
-        let k = (!used).trailing_zeros();
-        assert!(k < 64, "more than 64 colours: a node with over 63 cells");
-        colour[c] = k as u8;
-    }
-    colour
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::CellKind;
-    use crate::mesh::block::Block;
-
-    #[test]
-    fn no_two_cells_of_a_colour_share_a_node() {
-        for cells in [CellKind::Quad4, CellKind::Tri3] {
-            let m = Block {
-                cells,
-                ..Default::default()
-            }
-            .mesh()
-            .unwrap();
-            let col = colour_cells(&m.cells, &m.kinds, &m.node_cells);
-            for n in 0..m.n_nodes() {
-                let mut seen = 0u64;
-                for &c in m.node_cells.row(n) {
-                    let bit = 1u64 << col[c as usize];
-                    assert_eq!(seen & bit, 0, "node {n}");
-                    seen |= bit;
-                }
-            }
-            let max = *col.iter().max().unwrap();
-            assert!(max < 8, "{max} colours");
-        }
-    }
 
     #[test]
     fn chunked_sums_do_not_depend_on_the_pool() {

@@ -10,36 +10,19 @@
 //! 8. positions, volumes and cells, in large deformation (Eq. 16)
 //!
 //! Particle loops run in parallel chunks; the scatters to the grid run one
-//! cell colour at a time, so no two threads touch a node and every sum is
-//! taken in the same order whatever the thread count.
+//! block colour at a time ([`super::Layout`]), so no two threads touch a
+//! node and every sum is taken in the same order whatever the thread count.
 
 use super::par::{Shared, for_chunks, sum_chunks};
-use super::{Layout, SolveError, Solver, locate};
+use super::{SolveError, Solver, locate};
 use crate::case::Mode;
 use crate::material::Material;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// A speed no soil particle reaches in a quasi-static run; past it the
 /// explicit scheme has gone unstable.
 const MAX_SPEED: f64 = 1e3;
-
-/// Run `f` on every particle, cell colour by cell colour: within a colour
-/// no two cells share a node, so `f` may scatter to its cell's nodes while
-/// other chunks of the same colour run. Whole cells go to one chunk, and the
-/// order of the sums at a node is the same whatever the thread count.
-#[inline]
-fn by_colour(l: &Layout, f: impl Fn(usize) + Sync) {
-    for slots in &l.by_colour {
-        for_chunks(slots.len(), |r| {
-            for &slot in &slots[r] {
-                for &i in l.particles.row(slot as usize) {
-                    f(i as usize);
-                }
-            }
-        });
-    }
-}
 
 /// Seconds spent in each phase, when timing is on (`mpm bench`).
 #[derive(Clone, Debug, Default)]
@@ -111,14 +94,13 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 }
             });
             let (p, sh) = (&self.p, &self.shape);
-            by_colour(&self.layout, |i| {
+            self.layout.for_particles(|i| {
                 let (m, v, vol, s) = (p.mass[i], p.velocity[i], p.volume[i], p.stress[i]);
                 let (n, grad, nodes) = (&sh.n[i], &sh.grad[i], &sh.nodes[i]);
                 for a in 0..K {
                     let j = nodes[a] as usize;
                     let mn = m * n[a];
-                    // SAFETY: cells of one colour share no node, and a
-                    // chunk holds whole cells.
+                    // SAFETY: blocks of one colour share no node.
                     unsafe {
                         *mass.get(j) += mn;
                         let mo = mom.get(j);
@@ -245,7 +227,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 }
             });
             let (p, sh) = (&self.p, &self.shape);
-            by_colour(&self.layout, |i| {
+            self.layout.for_particles(|i| {
                 let (m, v) = (p.mass[i], p.velocity[i]);
                 for a in 0..K {
                     let mn = m * sh.n[i][a];
@@ -364,7 +346,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
     /// the particle's cell and shape functions.
     fn update_positions(&mut self) -> Result<(), SolveError> {
         let large = self.opts.mode == Mode::Large;
-        let moved = AtomicBool::new(false);
+        let moved = AtomicUsize::new(0);
         let left = std::sync::Mutex::new(None);
         {
             let (du, mesh, de) = (&self.grid.du, &self.mesh, &self.de);
@@ -376,6 +358,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 Shared::new(&mut sh.nodes),
             );
             let p = &mut self.p;
+            let ids = &p.id;
             let (x, vol, cell, xi) = (
                 Shared::new(&mut p.x),
                 Shared::new(&mut p.volume),
@@ -420,13 +403,14 @@ impl<M: Material, const K: usize> Solver<M, K> {
                         Some((nc, new)) => {
                             *c = nc;
                             *xip = new;
-                            moved.store(true, Ordering::Relaxed);
+                            moved.fetch_add(1, Ordering::Relaxed);
                         }
                         None => {
                             let mut l = left.lock().expect("no panics hold this lock");
-                            // the lowest particle index, whatever the chunk order
-                            if l.as_ref().is_none_or(|&(j, _)| i < j) {
-                                *l = Some((i, *xp));
+                            // the lowest seed index, whatever the chunk order
+                            let id = ids[i];
+                            if l.as_ref().is_none_or(|&(j, _)| id < j) {
+                                *l = Some((id, *xp));
                             }
                             continue;
                         }
@@ -438,16 +422,18 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 }
             });
         }
-        if let Some((particle, x)) = left.into_inner().expect("no panics hold this lock") {
+        if let Some((id, x)) = left.into_inner().expect("no panics hold this lock") {
             return Err(SolveError::LeftMesh {
-                particle,
+                particle: id as usize,
                 x,
                 step: self.steps,
             });
         }
         if large {
-            if moved.load(Ordering::Relaxed) {
+            let moved = moved.into_inner();
+            if moved > 0 {
                 self.refresh_active();
+                self.note_cell_changes(moved);
             }
             self.refresh_load_points()?;
         }

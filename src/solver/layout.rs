@@ -1,0 +1,294 @@
+//! Where the material is: the active cells, the particles of each, and the
+//! blocks the scatters to the grid run in.
+//!
+//! A block is a run of consecutive active cells holding about [`BLOCK`]
+//! particles. Blocks are coloured so that no two blocks of one colour share
+//! a node: the blocks of a colour scatter in parallel with no atomics, each
+//! block walks its particles in memory order and touches a small, local
+//! set of nodes, and the sum at every node is taken in the same order
+//! whatever the thread count.
+
+use crate::mesh::{Csr, Mesh, NONE};
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// Particles per block: enough to outweigh a task's dispatch, few enough
+/// that a block's nodes stay in the core's cache and small cases still
+/// have blocks for every thread.
+pub const BLOCK: usize = 512;
+
+/// Colours a block can take; blocks that find none free go to the last,
+/// which runs serially (never seen on a real mesh, but never wrong).
+const COLOURS: usize = 64;
+
+#[derive(Clone, Debug, Default)]
+pub struct Layout {
+    /// The active cells, ascending.
+    pub cells: Vec<u32>,
+    /// Per mesh cell, its index in `cells` (its slot), or NONE.
+    pub slot: Vec<u32>,
+    /// Row k: the particles of `cells[k]`, by seed index, so that the sums
+    /// at a node come in the same order wherever the particles are in memory.
+    pub particles: Csr,
+    /// Block b is slots `blocks[b]..blocks[b + 1]`.
+    pub blocks: Vec<u32>,
+    /// The blocks, colour by colour; colour c is
+    /// `order[colour_start[c]..colour_start[c + 1]]`.
+    pub order: Vec<u32>,
+    pub colour_start: Vec<u32>,
+    block_colour: Vec<u8>,
+    /// Per node, the colours of the blocks touching it (scratch, all zero
+    /// between rebuilds).
+    node_colours: Vec<u64>,
+    fill: Vec<u32>,
+}
+
+impl Layout {
+    /// A layout for particles in `cells` on `mesh`, in seed order.
+    pub fn new(mesh: &Mesh, cells: &[u32]) -> Self {
+        let mut l = Layout::empty(mesh);
+        l.reserve(mesh, cells.len());
+        let ids: Vec<u32> = (0..cells.len() as u32).collect();
+        l.rebuild(mesh, cells, &ids);
+        l
+    }
+
+    /// No active cell yet.
+    pub fn empty(mesh: &Mesh) -> Self {
+        Layout {
+            slot: vec![NONE; mesh.n_cells()],
+            node_colours: vec![0; mesh.n_nodes()],
+            ..Default::default()
+        }
+    }
+
+    /// Capacity for `n_particles` anywhere on the mesh, so that rebuilds never
+    /// allocate.
+    pub fn reserve(&mut self, mesh: &Mesh, n_particles: usize) {
+        let n = mesh.n_cells();
+        self.cells.reserve(n);
+        self.fill.reserve(n);
+        self.particles.offsets.reserve(n + 1);
+        self.particles.items.reserve(n_particles);
+        // every block but the last holds BLOCK particles or more
+        let blocks = n.min(n_particles / BLOCK + 1);
+        self.blocks.reserve(blocks + 1);
+        self.order.reserve(blocks);
+        self.block_colour.reserve(blocks);
+        self.colour_start.reserve(COLOURS + 1);
+    }
+
+    /// Redo everything for particles in `cells`, with seed indices `ids`.
+    /// Only cells and nodes that were or are active are touched: empty parts
+    /// of the mesh cost nothing.
+    pub fn rebuild(&mut self, mesh: &Mesh, cells: &[u32], ids: &[u32]) {
+        for &c in &self.cells {
+            self.slot[c as usize] = NONE;
+        }
+        self.cells.clear();
+        for &c in cells {
+            if self.slot[c as usize] == NONE {
+                self.slot[c as usize] = 0;
+                self.cells.push(c);
+            }
+        }
+        self.cells.sort_unstable();
+        for (k, &c) in self.cells.iter().enumerate() {
+            self.slot[c as usize] = k as u32;
+        }
+        self.fill_rows(cells, ids);
+        self.cut_blocks();
+        self.colour_blocks(mesh);
+    }
+
+    /// The particles of each active cell (a counting sort), each row then
+    /// put in seed order (an insertion sort: rows are short and nearly so).
+    fn fill_rows(&mut self, cells: &[u32], ids: &[u32]) {
+        let rows = &mut self.particles;
+        rows.offsets.clear();
+        rows.offsets.resize(self.cells.len() + 1, 0);
+        for &c in cells {
+            rows.offsets[self.slot[c as usize] as usize + 1] += 1;
+        }
+        for k in 0..self.cells.len() {
+            rows.offsets[k + 1] += rows.offsets[k];
+        }
+        self.fill.clear();
+        self.fill
+            .extend_from_slice(&rows.offsets[..self.cells.len()]);
+        rows.items.resize(cells.len(), 0);
+        for (i, &c) in cells.iter().enumerate() {
+            let s = self.slot[c as usize] as usize;
+            rows.items[self.fill[s] as usize] = i as u32;
+            self.fill[s] += 1;
+        }
+        for k in 0..self.cells.len() {
+            let row = &mut rows.items[rows.offsets[k] as usize..rows.offsets[k + 1] as usize];
+            for a in 1..row.len() {
+                let mut b = a;
+                while b > 0 && ids[row[b - 1] as usize] > ids[row[b] as usize] {
+                    row.swap(b - 1, b);
+                    b -= 1;
+                }
+            }
+        }
+    }
+
+    fn cut_blocks(&mut self) {
+        self.blocks.clear();
+        self.blocks.push(0);
+        let offsets = &self.particles.offsets;
+        let mut start = 0;
+        for k in 0..self.cells.len() {
+            if (offsets[k + 1] - offsets[start]) as usize >= BLOCK {
+                self.blocks.push(k as u32 + 1);
+                start = k + 1;
+            }
+        }
+        if start < self.cells.len() {
+            self.blocks.push(self.cells.len() as u32);
+        }
+    }
+
+    /// Greedy colouring in block order: a block takes the lowest colour that
+    /// no block sharing one of its nodes has taken.
+    fn colour_blocks(&mut self, mesh: &Mesh) {
+        let n_blocks = self.blocks.len() - 1;
+        self.block_colour.clear();
+        for b in 0..n_blocks {
+            let cells = &self.cells[self.blocks[b] as usize..self.blocks[b + 1] as usize];
+            let mut taken = 0u64;
+            for &c in cells {
+                for &n in cell_nodes(mesh, c) {
+                    taken |= self.node_colours[n as usize];
+                }
+            }
+            let colour = ((!taken).trailing_zeros() as usize).min(COLOURS - 1);
+            for &c in cells {
+                for &n in cell_nodes(mesh, c) {
+                    self.node_colours[n as usize] |= 1 << colour;
+                }
+            }
+            self.block_colour.push(colour as u8);
+        }
+        for &c in &self.cells {
+            for &n in cell_nodes(mesh, c) {
+                self.node_colours[n as usize] = 0;
+            }
+        }
+        // the blocks grouped by colour, in block order within a colour
+        let colours = self
+            .block_colour
+            .iter()
+            .max()
+            .map_or(0, |&c| c as usize + 1);
+        self.colour_start.clear();
+        self.colour_start.resize(colours + 1, 0);
+        for &c in &self.block_colour {
+            self.colour_start[c as usize + 1] += 1;
+        }
+        for c in 0..colours {
+            self.colour_start[c + 1] += self.colour_start[c];
+        }
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.colour_start[..colours]);
+        self.order.resize(n_blocks, 0);
+        for (b, &c) in self.block_colour.iter().enumerate() {
+            self.order[self.fill[c as usize] as usize] = b as u32;
+            self.fill[c as usize] += 1;
+        }
+    }
+
+    /// Number of block colours.
+    pub fn colours(&self) -> usize {
+        self.colour_start.len().saturating_sub(1)
+    }
+
+    /// The slots of block `b`.
+    #[inline]
+    pub fn block(&self, b: u32) -> Range<usize> {
+        self.blocks[b as usize] as usize..self.blocks[b as usize + 1] as usize
+    }
+
+    /// Run `f` on the slots of every block, colour by colour, the blocks of
+    /// one colour in parallel: `f` may write to its cells' nodes.
+    #[inline]
+    pub fn for_blocks(&self, f: impl Fn(Range<usize>) + Sync) {
+        for c in 0..self.colours() {
+            let blocks =
+                &self.order[self.colour_start[c] as usize..self.colour_start[c + 1] as usize];
+            if blocks.len() == 1 || c == COLOURS - 1 {
+                for &b in blocks {
+                    f(self.block(b));
+                }
+            } else {
+                blocks.par_iter().for_each(|&b| f(self.block(b)));
+            }
+        }
+    }
+
+    /// Run `f` on every particle, block by block as [`Layout::for_blocks`].
+    #[inline]
+    pub fn for_particles(&self, f: impl Fn(usize) + Sync) {
+        self.for_blocks(|slots| {
+            for k in slots {
+                for &i in self.particles.row(k) {
+                    f(i as usize);
+                }
+            }
+        });
+    }
+}
+
+#[inline]
+fn cell_nodes(mesh: &Mesh, c: u32) -> &[u32] {
+    &mesh.cells[c as usize][..mesh.kinds[c as usize].nodes()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::CellKind;
+    use crate::mesh::block::Block;
+
+    #[test]
+    fn no_two_blocks_of_a_colour_share_a_node() {
+        for cells in [CellKind::Quad4, CellKind::Tri3] {
+            let m = Block {
+                cells,
+                h: 0.05,
+                ..Default::default()
+            }
+            .mesh()
+            .unwrap();
+            // 4 particles per cell, a few cells left empty
+            let cell: Vec<u32> = (0..m.n_cells() as u32)
+                .filter(|c| c % 7 != 3)
+                .flat_map(|c| [c; 4])
+                .collect();
+            let l = Layout::new(&m, &cell);
+            assert!(l.blocks.len() > 10, "{} blocks", l.blocks.len() - 1);
+            let mut seen = vec![0u64; m.n_nodes()];
+            for (b, &colour) in l.block_colour.iter().enumerate() {
+                let mut nodes: Vec<u32> = l
+                    .block(b as u32)
+                    .flat_map(|k| cell_nodes(&m, l.cells[k]).to_vec())
+                    .collect();
+                nodes.sort_unstable();
+                nodes.dedup();
+                for n in nodes {
+                    let bit = 1u64 << colour;
+                    assert_eq!(seen[n as usize] & bit, 0, "node {n}, block {b}");
+                    seen[n as usize] |= bit;
+                }
+            }
+            assert!(l.colours() <= 4, "{} colours", l.colours());
+            // every particle once, by colour
+            let count = std::sync::atomic::AtomicUsize::new(0);
+            l.for_particles(|_| {
+                count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            });
+            assert_eq!(count.into_inner(), cell.len());
+        }
+    }
+}
