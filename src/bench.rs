@@ -73,29 +73,34 @@ pub fn case_for(kind: &str, particles: usize, empty_factor: f64) -> Case {
 /// The column case of `cases/column.toml`, resized per benchmark.
 const COLUMN: &str = include_str!("../cases/column.toml");
 
+/// The fastest of `repeat` measurements of `seconds` each.
 fn measure<M: Material, const K: usize>(
     mut s: Solver<M, K>,
     pressure: f64,
     seconds: f64,
+    repeat: usize,
 ) -> (u64, f64, PhaseTimes) {
     s.pressure = pressure;
     // warm up: caches, page faults, the first cell changes
     for _ in 0..5 {
         s.step().expect("bench step");
     }
-    s.timing = Some(PhaseTimes::default());
-    let start = Instant::now();
-    let mut steps = 0u64;
-    while steps < 10 || start.elapsed().as_secs_f64() < seconds {
-        s.step().expect("bench step");
-        steps += 1;
+    let mut best = (0, 0.0, PhaseTimes::default());
+    for _ in 0..repeat {
+        s.timing = Some(PhaseTimes::default());
+        let start = Instant::now();
+        let mut steps = 0u64;
+        while steps < 10 || start.elapsed().as_secs_f64() < seconds {
+            s.step().expect("bench step");
+            steps += 1;
+        }
+        let rate = s.p.len() as f64 * steps as f64 / start.elapsed().as_secs_f64();
+        let times = s.timing.take().unwrap_or_default();
+        if rate > best.1 {
+            best = (steps, rate, times);
+        }
     }
-    let wall = start.elapsed().as_secs_f64();
-    (
-        steps,
-        s.p.len() as f64 * steps as f64 / wall,
-        s.timing.take().unwrap_or_default(),
-    )
+    best
 }
 
 /// Run one configuration on a pool of `threads` threads.
@@ -104,6 +109,7 @@ pub fn bench(
     particles: usize,
     threads: usize,
     seconds: f64,
+    repeat: usize,
     empty_factor: f64,
 ) -> BenchRow {
     let case = case_for(kind, particles, empty_factor);
@@ -120,6 +126,7 @@ pub fn bench(
                 Solver::<Elastic, 4>::new(mesh, p, mats, &case).expect("solver"),
                 0.0,
                 seconds,
+                repeat,
             )
         } else {
             let mats: Vec<Tresca> = crate::material::Model::tresca_of(&models);
@@ -129,12 +136,14 @@ pub fn bench(
                     Solver::<Tresca, 3>::new(mesh, p, mats, &case).expect("solver"),
                     400e3,
                     seconds,
+                    repeat,
                 )
             } else {
                 measure(
                     Solver::<Tresca, 4>::new(mesh, p, mats, &case).expect("solver"),
                     400e3,
                     seconds,
+                    repeat,
                 )
             }
         }

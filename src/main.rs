@@ -76,8 +76,12 @@ enum Command {
         #[arg(long, value_delimiter = ',', default_values_t = ["column".to_string(), "footing-quad".to_string(), "footing-tri".to_string()])]
         cases: Vec<String>,
         /// Seconds of stepping per measurement.
-        #[arg(long, default_value_t = 2.0)]
+        #[arg(long, default_value_t = 1.0)]
         seconds: f64,
+        /// Measurements per configuration; the fastest is printed (a shared
+        /// machine is only ever slowed down by its neighbours).
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
         /// Also measure the column on a mesh this many times larger, the rest empty.
         #[arg(long)]
         empty: Option<f64>,
@@ -198,6 +202,7 @@ fn run(cli: Cli) -> Result<()> {
             threads,
             cases,
             seconds,
+            repeat,
             empty,
         } => {
             for c in &cases {
@@ -222,7 +227,7 @@ fn run(cli: Cli) -> Result<()> {
             }
             for (c, n, f) in runs {
                 for &t in &threads {
-                    let r = mpm::bench::bench(&c, n, t, seconds, f);
+                    let r = mpm::bench::bench(&c, n, t, seconds, repeat.max(1), f);
                     let s = r.shares.map(|x| format!("{:>5.0}%", 100.0 * x)).join("");
                     println!(
                         "{:<34} {:>9} {:>7} {:>7} {:>14.3e} {s}",

@@ -57,11 +57,14 @@ impl Affine {
             let j = match mesh.kinds[c] {
                 CellKind::Tri3 => Tri3::jacobian(&p, Tri3::CENTRE),
                 CellKind::Quad4 => {
-                    // a parallelogram: the diagonals bisect each other
+                    // a parallelogram: the diagonals bisect each other, up to
+                    // the rounding of the coordinates (far from the origin it
+                    // outweighs any fraction of a small cell)
                     let size = (p[2][0] - p[0][0]).abs() + (p[2][1] - p[0][1]).abs();
                     let gap = (p[0][0] + p[2][0] - p[1][0] - p[3][0]).abs()
                         + (p[0][1] + p[2][1] - p[1][1] - p[3][1]).abs();
-                    if gap > 1e-14 * size {
+                    let far = p.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+                    if gap > 1e-12 * size + 16.0 * f64::EPSILON * far {
                         continue;
                     }
                     Quad4::jacobian(&p, Quad4::CENTRE)
@@ -209,6 +212,18 @@ mod tests {
             ..Default::default()
         };
         assert!(!Affine::new(&Mesh::new(raw).unwrap()).is_affine[0]);
+        // fine rectangles far from the origin, whose coordinates round: still
+        // parallelograms (the 1e6-particle benchmark column)
+        let fine = Block {
+            width: 10.0,
+            height: 10.0,
+            h: 0.02,
+            footing: 0.02,
+            ..Default::default()
+        }
+        .mesh()
+        .unwrap();
+        assert!(Affine::new(&fine).is_affine.iter().all(|&a| a));
     }
 
     #[test]
