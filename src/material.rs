@@ -82,18 +82,21 @@ impl Tresca {
         // In-plane principal stresses and direction; zz is principal already.
         let centre = 0.5 * (s[0] + s[1]);
         let half = 0.5 * (s[0] - s[1]);
-        let radius = half.hypot(s[2]);
+        // not hypot: stresses are far from overflow, and libm's hypot took
+        // a third of the footing's stress update
+        let radius = (half * half + s[2] * s[2]).sqrt();
         let (pa, pb, pz) = (centre + radius, centre - radius, s[3]);
+        // pa >= pb, so sigma_1 = max(pa, pz) and sigma_3 = min(pb, pz)
+        let two_c = 2.0 * self.c;
+        let f = pa.max(pz) - pb.min(pz) - two_c;
+        if f <= 0.0 {
+            return Return::Elastic;
+        }
         let mut p = [pa, pb, pz];
         // order[0] is the index of sigma_1, order[2] of sigma_3
         let mut order = [0usize, 1, 2];
         order.sort_by(|&i, &j| p[j].total_cmp(&p[i]));
         let (s1, s2, s3) = (p[order[0]], p[order[1]], p[order[2]]);
-        let two_c = 2.0 * self.c;
-        let f = s1 - s3 - two_c;
-        if f <= 0.0 {
-            return Return::Elastic;
-        }
         let g2 = 2.0 * self.elastic.g;
         // Main plane: flow (1, 0, -1).
         let dg = f / (2.0 * g2);
