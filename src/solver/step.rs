@@ -2,8 +2,8 @@
 //!
 //! 1. particle to grid: lumped mass, momentum, internal and external force (Eq. 10-12)
 //! 2. grid update: nodal acceleration with local damping, fixities
-//! 3. particle velocities from the nodal accelerations (Eq. 14)
-//! 4. nodal velocities re-mapped from the particles, fixities (Eq. 15)
+//! 3. particle velocities from the nodal accelerations (Eq. 14), and in
+//!    the same pass 4. nodal velocities re-mapped from them, fixities (Eq. 15)
 //! 5. nodal displacement increments and particle strain increments (Eq. 16)
 //! 6. enhanced volumetric strain (Eq. 17-19), when on
 //! 7. stress update (Jaumann rotation in large deformation, then the material)
@@ -49,8 +49,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
         lap(|t| &mut t.p2g, &mut self.timing);
         self.grid_update()?;
         lap(|t| &mut t.grid, &mut self.timing);
-        self.update_particle_velocities();
-        self.remap_nodal_velocities()?;
+        self.update_velocities()?;
         self.strain_increments();
         lap(|t| &mut t.g2p, &mut self.timing);
         if self.opts.evs {
@@ -194,28 +193,11 @@ impl<M: Material, const K: usize> Solver<M, K> {
         Ok(())
     }
 
-    /// Eq. 14: v_p += dt sum_i N_ip a_i.
-    fn update_particle_velocities(&mut self) {
+    /// Eq. 14: v_p += dt sum_i N_ip a_i, and in the same pass Eq. 15:
+    /// m_i v_i = sum_p m_p N_ip v_p, then the fixities; Eq. 16: du_i = dt v_i.
+    /// Also the kinetic energy and the external work.
+    fn update_velocities(&mut self) -> Result<(), SolveError> {
         let dt = self.opts.dt;
-        let (acc, sh) = (&self.grid.acc, &self.shape);
-        let vel = Shared::new(&mut self.p.velocity);
-        for_chunks(sh.n.len(), |r| {
-            for i in r {
-                let (n, nodes) = (&sh.n[i], &sh.nodes[i]);
-                // SAFETY: particle i belongs to this chunk only.
-                let v = unsafe { vel.get(i) };
-                for a in 0..K {
-                    let j = nodes[a] as usize;
-                    v[0] += dt * n[a] * acc[j][0];
-                    v[1] += dt * n[a] * acc[j][1];
-                }
-            }
-        });
-    }
-
-    /// Eq. 15: m_i v_i = sum_p m_p N_ip v_p, then the fixities; Eq. 16:
-    /// du_i = dt v_i. Also the kinetic energy and the external work.
-    fn remap_nodal_velocities(&mut self) -> Result<(), SolveError> {
         let g = &mut self.grid;
         {
             let mom = Shared::new(&mut g.momentum);
@@ -226,19 +208,27 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     unsafe { *mom.get(n as usize) = [0.0; 2] };
                 }
             });
-            let (p, sh) = (&self.p, &self.shape);
+            let (acc, sh, mass) = (&g.acc, &self.shape, &self.p.mass);
+            let vel = Shared::new(&mut self.p.velocity);
             self.layout.for_particles(|i| {
-                let (m, v) = (p.mass[i], p.velocity[i]);
+                let (n, nodes) = (&sh.n[i], &sh.nodes[i]);
+                // SAFETY: particle i is in one block only.
+                let v = unsafe { vel.get(i) };
                 for a in 0..K {
-                    let mn = m * sh.n[i][a];
+                    let j = nodes[a] as usize;
+                    v[0] += dt * n[a] * acc[j][0];
+                    v[1] += dt * n[a] * acc[j][1];
+                }
+                let m = mass[i];
+                for a in 0..K {
+                    let mn = m * n[a];
                     // SAFETY: as in particle_to_grid.
-                    let mo = unsafe { mom.get(sh.nodes[i][a] as usize) };
+                    let mo = unsafe { mom.get(nodes[a] as usize) };
                     mo[0] += mn * v[0];
                     mo[1] += mn * v[1];
                 }
             });
         }
-        let dt = self.opts.dt;
         let (vel, du) = (Shared::new(&mut g.velocity), Shared::new(&mut g.du));
         let (active, mass, mom, fe, free) = (&g.active, &g.mass, &g.momentum, &g.f_ext, &g.free);
         let [ek, work, too_fast] = sum_chunks(active.len(), &mut self.partials, |r| {
