@@ -158,6 +158,9 @@ pub struct SolverOptions {
     pub courant: f64,
     /// Local damping alpha.
     pub damping: f64,
+    /// Viscous damping at twice the lowest frequency, estimated every time
+    /// step from a Rayleigh quotient, in place of the local damping.
+    pub adaptive_damping: bool,
     pub force_tolerance: f64,
     pub energy_tolerance: f64,
     /// Time steps allowed per load step before it counts as not converged.
@@ -173,6 +176,7 @@ impl Default for SolverOptions {
             evs: true,
             courant: 0.9,
             damping: 0.75,
+            adaptive_damping: false,
             force_tolerance: 0.01,
             energy_tolerance: 0.01,
             max_steps_per_load_step: 20_000,

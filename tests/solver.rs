@@ -17,15 +17,16 @@ const COLUMN: &str = include_str!("../cases/column.toml");
 /// Linear cells have a strain constant over the cell's height, exact at its
 /// mid-height: that is where each particle's stress is compared.
 fn check_column(mode: &str, cells: &str, tol: f64) {
-    let case = Case::parse(
-        Path::new("column.toml"),
-        COLUMN,
-        &[
-            format!("solver.mode={mode}"),
-            format!("mesh.block.cells={cells}"),
-        ],
-    )
-    .unwrap();
+    check_column_with(mode, cells, tol, &[]);
+}
+
+fn check_column_with(mode: &str, cells: &str, tol: f64, sets: &[&str]) {
+    let mut all = vec![
+        format!("solver.mode={mode}"),
+        format!("mesh.block.cells={cells}"),
+    ];
+    all.extend(sets.iter().map(|s| s.to_string()));
+    let case = Case::parse(Path::new("column.toml"), COLUMN, &all).unwrap();
     let (mesh, particles, models) = setup(&case, Path::new("column.toml")).unwrap();
     let materials: Vec<Elastic> = models
         .iter()
@@ -89,6 +90,11 @@ fn elastic_column_under_self_weight_small_strain() {
 #[test]
 fn elastic_column_under_self_weight_large_deformation() {
     check_column("large", "quad", 0.01);
+}
+
+#[test]
+fn elastic_column_under_self_weight_with_adaptive_damping() {
+    check_column_with("large", "quad", 0.01, &["solver.adaptive_damping=true"]);
 }
 
 #[test]

@@ -128,6 +128,53 @@ fn vibrating_bar_period_and_energy_over_100_periods() {
     assert!(lo > 0.9 && hi < 1.1, "energy swings from {lo} to {hi}");
 }
 
+/// The bar set moving in its first mode: the Rayleigh quotient of that
+/// motion is omega_1, so adaptive damping takes c = 2 omega_1 and damps it
+/// critically: the end creeps back to rest without swinging through it.
+#[test]
+fn adaptive_damping_finds_the_bar_frequency_and_damps_it_critically() {
+    let case = Case::parse(
+        Path::new("bar.toml"),
+        BAR,
+        &["solver.adaptive_damping=true".into()],
+    )
+    .unwrap();
+    let mut s = elastic_solver(&case);
+    let (l, cd) = (1.0, 10.0);
+    let omega = std::f64::consts::PI / (2.0 * l) * cd;
+    for i in 0..s.p.len() {
+        let x = s.p.x[i][0];
+        s.p.velocity[i] = [1e-2 * (std::f64::consts::PI * x / (2.0 * l)).sin(), 0.0];
+    }
+    let period = 2.0 * std::f64::consts::PI / omega;
+    let steps = (3.0 * period / s.opts.dt).ceil() as usize;
+    let (mut peak, mut lowest) = (0.0f64, 0.0f64);
+    for k in 0..steps {
+        s.step().unwrap();
+        let mpm::solver::Damping::Adaptive { c } = s.opts.damping else {
+            panic!("adaptive damping is off");
+        };
+        if k == 20 {
+            assert!(
+                (c / (2.0 * omega) - 1.0).abs() < 0.01,
+                "c = {c} against 2 omega_1 = {}",
+                2.0 * omega
+            );
+        }
+        let u = s.u[s.monitor][0];
+        peak = peak.max(u);
+        lowest = lowest.min(u);
+    }
+    let u = s.u[s.monitor][0];
+    // undamped, the end would swing to -peak; critically damped it does not
+    // cross zero, and after 3 periods it is nearly back
+    assert!(
+        peak > 0.0 && lowest > -0.01 * peak,
+        "swung to {lowest} from {peak}"
+    );
+    assert!(u.abs() < 0.02 * peak, "still at {u} of {peak}");
+}
+
 #[test]
 fn courant_numbers_from_0_1_to_1_agree() {
     let periods: Vec<f64> = [0.1, 0.5, 1.0].iter().map(|&c| bar(c, 5.0).0).collect();

@@ -58,6 +58,8 @@ pub struct Grid {
     pub velocity: Vec<[f64; 2]>,
     /// Displacement increment of the current step.
     pub du: Vec<[f64; 2]>,
+    /// The last step's internal force, for adaptive damping (else empty).
+    pub f_int_prev: Vec<[f64; 2]>,
     /// Per node and direction: 1.0 where free, 0.0 where fixed.
     pub free: Vec<[f64; 2]>,
     /// Nodal load per unit pressure (loads on nodes, fixed in space).
@@ -82,12 +84,23 @@ pub struct LoadPoint {
     pub nodes: [u32; 4],
 }
 
+/// How dynamic relaxation takes the kinetic energy out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Damping {
+    /// Local (Cundall) damping: a force -alpha |F| sign(v) at every node.
+    Local { alpha: f64 },
+    /// Viscous damping -c m v with c = 2 omega, omega the lowest frequency
+    /// as a Rayleigh quotient of the current motion (kept when it cannot be
+    /// measured), so the slowest mode is damped critically.
+    Adaptive { c: f64 },
+}
+
 /// Options the time step reads.
 #[derive(Clone, Debug)]
 pub struct StepOptions {
     pub mode: Mode,
     pub evs: bool,
-    pub damping: f64,
+    pub damping: Damping,
     pub dt: f64,
     pub gravity: [f64; 2],
 }
@@ -193,6 +206,11 @@ impl<M: Material, const K: usize> Solver<M, K> {
             acc: vec![[0.0; 2]; n_nodes],
             velocity: vec![[0.0; 2]; n_nodes],
             du: vec![[0.0; 2]; n_nodes],
+            f_int_prev: if case.solver.adaptive_damping {
+                vec![[0.0; 2]; n_nodes]
+            } else {
+                Vec::new()
+            },
             free: vec![[1.0; 2]; n_nodes],
             nodal_load: vec![[0.0; 2]; n_nodes],
             active: Vec::new(),
@@ -240,7 +258,13 @@ impl<M: Material, const K: usize> Solver<M, K> {
             opts: StepOptions {
                 mode: case.solver.mode,
                 evs: case.solver.evs,
-                damping: case.solver.damping,
+                damping: if case.solver.adaptive_damping {
+                    Damping::Adaptive { c: 0.0 }
+                } else {
+                    Damping::Local {
+                        alpha: case.solver.damping,
+                    }
+                },
                 dt,
                 gravity,
             },
@@ -306,6 +330,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
             g.velocity[n] = [0.0; 2];
             g.acc[n] = [0.0; 2];
             g.du[n] = [0.0; 2];
+            if let Some(f) = g.f_int_prev.get_mut(n) {
+                *f = [0.0; 2];
+            }
         }
         g.active.clear();
         let l = &mut self.layout;

@@ -14,7 +14,7 @@
 //! node and every sum is taken in the same order whatever the thread count.
 
 use super::par::{Shared, for_chunks, sum_chunks};
-use super::{SolveError, Solver, locate};
+use super::{Damping, SolveError, Solver, locate};
 use crate::case::Mode;
 use crate::material::Material;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -140,12 +140,57 @@ impl<M: Material, const K: usize> Solver<M, K> {
         }
     }
 
-    /// a_i = (F_ext - F_int + F_damp) / m_i with F_damp = -alpha |F| sign(v_i),
-    /// zero on fixed directions. Also measures the out-of-balance force.
+    /// The adaptive damping coefficient c = 2 omega. With dF_int = K v dt
+    /// over a step, omega^2 = v.K v / v.M v = v.dF_int / (dt v.M v) over the
+    /// free nodal dofs. Kept from the last step when the quotient is not
+    /// positive (no motion, or softening), and at most 1/dt for stability.
+    fn adaptive_viscosity(&mut self) -> f64 {
+        let g = &self.grid;
+        let (active, mass, mom, fi, prev, free) = (
+            &g.active,
+            &g.mass,
+            &g.momentum,
+            &g.f_int,
+            &g.f_int_prev,
+            &g.free,
+        );
+        let [vkv, vmv, _] = sum_chunks(active.len(), &mut self.partials, |r| {
+            let (mut vkv, mut vmv) = (0.0, 0.0);
+            for &n in &active[r] {
+                let n = n as usize;
+                let m = mass[n];
+                if m <= 0.0 {
+                    continue;
+                }
+                for d in 0..2 {
+                    let v = mom[n][d] / m * free[n][d];
+                    vkv += v * (fi[n][d] - prev[n][d]);
+                    vmv += m * v * v;
+                }
+            }
+            [vkv, vmv, 0.0]
+        });
+        let dt = self.opts.dt;
+        let Damping::Adaptive { c } = &mut self.opts.damping else {
+            return 0.0;
+        };
+        let omega2 = vkv / (dt * vmv);
+        if omega2 > 0.0 && omega2.is_finite() {
+            *c = (2.0 * omega2.sqrt()).min(1.0 / dt);
+        }
+        *c
+    }
+
+    /// a_i = (F_ext - F_int + F_damp) / m_i with F_damp = -alpha |F| sign(v_i)
+    /// (local) or -c m_i v_i (adaptive), zero on fixed directions. Also measures the out-of-balance force.
     fn grid_update(&mut self) -> Result<(), SolveError> {
+        let (alpha, c) = match self.opts.damping {
+            Damping::Local { alpha } => (alpha, 0.0),
+            Damping::Adaptive { .. } => (0.0, self.adaptive_viscosity()),
+        };
         let g = &mut self.grid;
-        let alpha = self.opts.damping;
-        let acc = Shared::new(&mut g.acc);
+        let keep = !g.f_int_prev.is_empty();
+        let (acc, prev) = (Shared::new(&mut g.acc), Shared::new(&mut g.f_int_prev));
         let (active, mass, mom, fe, fi, free) =
             (&g.active, &g.mass, &g.momentum, &g.f_ext, &g.f_int, &g.free);
         let [res2, ext2, _] = sum_chunks(active.len(), &mut self.partials, |r| {
@@ -162,11 +207,15 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     ext2 += fe[n][d] * fe[n][d] * free;
                     let v = mom[n][d];
                     let damp = if v != 0.0 {
-                        -alpha * f.abs() * v.signum()
+                        -alpha * f.abs() * v.signum() - c * v
                     } else {
                         0.0
                     };
                     a[d] = if m > 0.0 { (f + damp) / m * free } else { 0.0 };
+                }
+                if keep {
+                    // SAFETY: each active node is in one chunk.
+                    unsafe { *prev.get(n) = fi[n] };
                 }
             }
             [res2, ext2, 0.0]
