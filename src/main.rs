@@ -107,6 +107,13 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Rust ignores SIGPIPE, so a closed pipe makes println! panic; restore the
+    // default: `mpm mesh --json | head` ends quietly, as `cat` would.
+    #[cfg(unix)]
+    // SAFETY: set once, before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -215,3 +215,66 @@ fn run_writes_its_outputs_and_an_unwritable_folder_is_an_error() {
     fails_with(&r, &["file/sub"]);
     let _ = Path::new(".");
 }
+
+/// A reader that stops early (`mpm mesh --json | head -1`) ends the command
+/// the Unix way, by SIGPIPE, with no panic message.
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_output_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let f = root().join("meshes/footing-quad-0.2.msh");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mpm"))
+        .args(["mesh", f.to_str().unwrap(), "--json"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // the reader goes away while mpm is still reading the mesh
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        out.status.signal() == Some(libc::SIGPIPE),
+        "{:?}: {err}",
+        out.status
+    );
+}
+
+/// `mpm bench` runs every case and prints a row per configuration.
+#[test]
+fn bench_prints_a_row_per_case_and_thread_count() {
+    let out = mpm(&[
+        "bench",
+        "--particles",
+        "400",
+        "--threads",
+        "1,2",
+        "--seconds",
+        "0",
+        "--repeat",
+        "1",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for case in ["column", "footing-quad", "footing-tri"] {
+        for threads in ["1", "2"] {
+            let row = text
+                .lines()
+                .find(|l| {
+                    let w: Vec<&str> = l.split_whitespace().collect();
+                    w.first() == Some(&case) && w.get(2) == Some(&threads)
+                })
+                .unwrap_or_else(|| panic!("no {case} row on {threads} threads in:\n{text}"));
+            let rate: f64 = row.split_whitespace().nth(4).unwrap().parse().unwrap();
+            assert!(rate > 0.0, "{row}");
+        }
+    }
+    let bad = mpm(&["bench", "--cases", "nope"]);
+    fails_with(&bad, &["--cases", "nope"]);
+}
