@@ -153,12 +153,6 @@ fn run(cli: Cli) -> Result<()> {
                 .and_then(|p| p.file_stem())
                 .map_or("default".into(), |s| s.to_string_lossy().to_string());
             let out = out.unwrap_or_else(|| PathBuf::from("out").join(stem));
-            if c.solver.threads > 0 {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(c.solver.threads)
-                    .build_global()
-                    .ok();
-            }
             let opts = mpm::run::RunOptions {
                 out: out.clone(),
                 progress: !quiet,

@@ -242,6 +242,18 @@ pub fn warnings(case: &Case, mesh: &Mesh) -> Vec<String> {
 
 /// Run a case to its end, writing into `opts.out`.
 pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, RunError> {
+    // The solve runs on a thread of its own pool: a parallel loop then starts
+    // where it is, instead of being handed across from an outside thread and
+    // waited for (two context switches per loop, most of a small case's time),
+    // and a pool of one runs every loop inline.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(case.solver.threads)
+        .build()
+        .map_err(|e| InputError::new(case_file, format!("solver.threads: {e}")))?;
+    pool.install(|| solve(case, case_file, opts))
+}
+
+fn solve(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, RunError> {
     let (mesh, particles, models) = setup(case, case_file)?;
     if opts.progress {
         for w in warnings(case, &mesh) {

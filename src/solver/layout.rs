@@ -8,6 +8,7 @@
 //! set of nodes, and the sum at every node is taken in the same order
 //! whatever the thread count.
 
+use super::par::PARALLEL_MIN;
 use crate::mesh::{Csr, Mesh, NONE};
 use rayon::prelude::*;
 use std::ops::Range;
@@ -217,7 +218,8 @@ impl Layout {
         for c in 0..self.colours() {
             let blocks =
                 &self.order[self.colour_start[c] as usize..self.colour_start[c + 1] as usize];
-            if blocks.len() == 1 || c == COLOURS - 1 {
+            // a colour of few blocks runs inline: waking a thread costs more
+            if blocks.len() * BLOCK < PARALLEL_MIN || c == COLOURS - 1 {
                 for &b in blocks {
                     f(self.block(b));
                 }

@@ -2,19 +2,27 @@
 //!
 //! Work is cut into fixed chunks whatever the thread count, and sums are
 //! added chunk by chunk in order, so 1 and 2 threads give the same bits.
-//! Small problems run the same chunks inline, without rayon's overhead.
+//! Small loops run the same chunks inline: waking another thread costs more
+//! than it saves.
 
 use rayon::prelude::*;
 use std::ops::Range;
 
 /// Items per chunk: large enough that a chunk outweighs rayon's dispatch.
-pub const CHUNK: usize = 4096;
+pub const CHUNK: usize = 1024;
+
+/// Items below which a loop runs inline, on the calling thread.
+pub const PARALLEL_MIN: usize = 4 * CHUNK;
 
 /// Run `f` over `0..n` in chunks, in parallel when there is more than one.
 #[inline]
 pub fn for_chunks(n: usize, f: impl Fn(Range<usize>) + Sync) {
     if n <= CHUNK {
         f(0..n);
+    } else if n < PARALLEL_MIN {
+        for k in 0..n.div_ceil(CHUNK) {
+            f(k * CHUNK..((k + 1) * CHUNK).min(n));
+        }
     } else {
         (0..n.div_ceil(CHUNK))
             .into_par_iter()
@@ -35,10 +43,12 @@ pub fn sum_chunks<const N: usize>(
     }
     let chunks = n.div_ceil(CHUNK);
     partials.resize(chunks, [0.0; N]);
-    partials[..chunks]
-        .par_iter_mut()
-        .enumerate()
-        .for_each(|(k, out)| *out = f(k * CHUNK..((k + 1) * CHUNK).min(n)));
+    let one = |(k, out): (usize, &mut [f64; N])| *out = f(k * CHUNK..((k + 1) * CHUNK).min(n));
+    if n < PARALLEL_MIN {
+        partials[..chunks].iter_mut().enumerate().for_each(one);
+    } else {
+        partials[..chunks].par_iter_mut().enumerate().for_each(one);
+    }
     let mut total = [0.0; N];
     for p in &partials[..chunks] {
         for d in 0..N {
