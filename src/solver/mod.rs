@@ -110,9 +110,11 @@ pub struct StepOptions {
 pub struct ShapeCache {
     pub n: Vec<[f64; 4]>,
     pub grad: Vec<[[f64; 2]; 4]>,
-    /// The cell's nodes; a triangle in a mixed mesh repeats its first node
-    /// with weight zero.
-    pub nodes: Vec<[u32; 4]>,
+    /// Per mesh cell, its nodes for the hot loops, read through the
+    /// particle's cell (particles are in cell order, so these reads are
+    /// sequential); a triangle in a mixed mesh repeats its first node with
+    /// weight zero.
+    pub cell_nodes: Vec<[u32; 4]>,
     /// Inverse Jacobians of the affine cells.
     pub affine: locate::Affine,
 }
@@ -250,7 +252,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
             shape: ShapeCache {
                 n: vec![[0.0; 4]; n_p],
                 grad: vec![[[0.0; 2]; 4]; n_p],
-                nodes: vec![[0; 4]; n_p],
+                cell_nodes: (0..n_cells)
+                    .map(|c| locate::padded_nodes(&mesh, c))
+                    .collect(),
                 affine: locate::Affine::new(&mesh),
             },
             grid,
@@ -312,7 +316,6 @@ impl<M: Material, const K: usize> Solver<M, K> {
         let (n, g) = locate::shape_at(&self.mesh, c, self.p.xi[i]);
         self.shape.n[i] = n;
         self.shape.grad[i] = g;
-        self.shape.nodes[i] = locate::padded_nodes(&self.mesh, c);
     }
 
     /// Rebuild the active cells and nodes, the particles of each cell and the

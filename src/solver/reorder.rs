@@ -94,7 +94,6 @@ impl<M: Material, const K: usize> Solver<M, K> {
         let sh = &mut self.shape;
         permute(&mut sh.n, perm, done);
         permute(&mut sh.grad, perm, done);
-        permute(&mut sh.nodes, perm, done);
         // de and spin are recomputed before every use: not carried over
         for (k, &old) in perm.iter().enumerate() {
             r.new_index[old as usize] = k as u32;

@@ -93,9 +93,10 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 }
             });
             let (p, sh) = (&self.p, &self.shape);
+            let cell = &p.cell;
             self.layout.for_particles(|i| {
                 let (m, v, vol, s) = (p.mass[i], p.velocity[i], p.volume[i], p.stress[i]);
-                let (n, grad, nodes) = (&sh.n[i], &sh.grad[i], &sh.nodes[i]);
+                let (n, grad, nodes) = (&sh.n[i], &sh.grad[i], &sh.cell_nodes[cell[i] as usize]);
                 for a in 0..K {
                     let j = nodes[a] as usize;
                     let mn = m * n[a];
@@ -257,10 +258,10 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     unsafe { *mom.get(n as usize) = [0.0; 2] };
                 }
             });
-            let (acc, sh, mass) = (&g.acc, &self.shape, &self.p.mass);
+            let (acc, sh, mass, cell) = (&g.acc, &self.shape, &self.p.mass, &self.p.cell);
             let vel = Shared::new(&mut self.p.velocity);
             self.layout.for_particles(|i| {
-                let (n, nodes) = (&sh.n[i], &sh.nodes[i]);
+                let (n, nodes) = (&sh.n[i], &sh.cell_nodes[cell[i] as usize]);
                 // SAFETY: particle i is in one block only.
                 let v = unsafe { vel.get(i) };
                 for a in 0..K {
@@ -328,11 +329,11 @@ impl<M: Material, const K: usize> Solver<M, K> {
 
     /// de_p = B_p du and the spin w = (d du_x/dy - d du_y/dx) / 2.
     fn strain_increments(&mut self) {
-        let (du, sh) = (&self.grid.du, &self.shape);
+        let (du, sh, cell) = (&self.grid.du, &self.shape, &self.p.cell);
         let (de, spin) = (Shared::new(&mut self.de), Shared::new(&mut self.spin));
         for_chunks(sh.n.len(), |r| {
             for i in r {
-                let (g, nodes) = (&sh.grad[i], &sh.nodes[i]);
+                let (g, nodes) = (&sh.grad[i], &sh.cell_nodes[cell[i] as usize]);
                 let mut d = [0.0; 3];
                 let mut w = 0.0;
                 for a in 0..K {
@@ -390,12 +391,8 @@ impl<M: Material, const K: usize> Solver<M, K> {
         {
             let (du, mesh, de) = (&self.grid.du, &self.mesh, &self.de);
             let sh = &mut self.shape;
-            let affine = &sh.affine;
-            let (n_s, grad_s, nodes_s) = (
-                Shared::new(&mut sh.n),
-                Shared::new(&mut sh.grad),
-                Shared::new(&mut sh.nodes),
-            );
+            let (affine, cell_nodes) = (&sh.affine, &sh.cell_nodes);
+            let (n_s, grad_s) = (Shared::new(&mut sh.n), Shared::new(&mut sh.grad));
             let p = &mut self.p;
             let ids = &p.id;
             let (x, vol, cell, xi) = (
@@ -408,7 +405,8 @@ impl<M: Material, const K: usize> Solver<M, K> {
             for_chunks(de.len(), |r| {
                 for i in r {
                     // SAFETY: particle i belongs to this chunk only.
-                    let (n, nodes) = unsafe { (n_s.get(i), nodes_s.get(i)) };
+                    let (n, c) = unsafe { (n_s.get(i), cell.get(i)) };
+                    let nodes = &cell_nodes[*c as usize];
                     let mut d = [0.0; 2];
                     for a in 0..K {
                         let dn = du[nodes[a] as usize];
@@ -421,7 +419,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     if !large {
                         continue;
                     }
-                    let (xp, c, xip) = unsafe { (x.get(i), cell.get(i), xi.get(i)) };
+                    let (xp, xip) = unsafe { (x.get(i), xi.get(i)) };
                     xp[0] += d[0];
                     xp[1] += d[1];
                     unsafe { *vol.get(i) *= 1.0 + de[i][0] + de[i][1] };
@@ -457,7 +455,6 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     let (nn, g) = locate::shape_at(mesh, *c as usize, *xip);
                     *n = nn;
                     unsafe { *grad_s.get(i) = g };
-                    *nodes = locate::padded_nodes(mesh, *c as usize);
                 }
             });
         }
