@@ -2,7 +2,7 @@
 //! picks the solver's cell size and material at compile time, runs the
 //! loading and writes the summary.
 
-use crate::case::{Case, ModelKind};
+use crate::case::{Case, ModelKind, SolverOptions};
 use crate::error::InputError;
 use crate::material::{Elastic, Material, Model, Tresca};
 use crate::mesh::{CellKind, Mesh, gmsh};
@@ -236,6 +236,12 @@ pub fn warnings(case: &Case, mesh: &Mesh) -> Vec<String> {
         if soil_top >= top {
             w.push("large deformation with no empty cells above the material: heaving particles will leave the mesh; add an air layer (mesh.block.air, or empty cells in Gmsh)".into());
         }
+    }
+    if case.solver.adaptive_damping && case.solver.damping != SolverOptions::default().damping {
+        w.push(format!(
+            "solver.damping = {} is not used: solver.adaptive_damping replaces the local damping",
+            case.solver.damping
+        ));
     }
     w
 }

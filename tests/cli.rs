@@ -168,6 +168,30 @@ fn one_particle_per_quad_is_warned_about() {
 }
 
 #[test]
+fn a_local_damping_that_adaptive_damping_replaces_is_warned_about() {
+    let d = tmp("damping");
+    let r = mpm(&[
+        "run",
+        "--set",
+        "solver.adaptive_damping=true",
+        "--set",
+        "solver.damping=0.5",
+        "--set",
+        "mesh.block.h=1.0",
+        "--set",
+        "load.max=4e3",
+        "--out",
+        d.join("o").to_str().unwrap(),
+    ]);
+    assert!(r.status.success());
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("warning: solver.damping = 0.5 is not used"),
+        "{err}"
+    );
+}
+
+#[test]
 fn run_writes_its_outputs_and_an_unwritable_folder_is_an_error() {
     let d = tmp("run");
     let out = d.join("out");
