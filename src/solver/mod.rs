@@ -64,6 +64,8 @@ pub struct Grid {
     pub free: Vec<[f64; 2]>,
     /// Nodal load per unit pressure (loads on nodes, fixed in space).
     pub nodal_load: Vec<[f64; 2]>,
+    /// The nodes whose `nodal_load` is not zero.
+    pub loaded_nodes: Vec<u32>,
     /// Nodes of cells holding particles.
     pub active: Vec<u32>,
     pub is_active: Vec<bool>,
@@ -215,6 +217,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
             },
             free: vec![[1.0; 2]; n_nodes],
             nodal_load: vec![[0.0; 2]; n_nodes],
+            loaded_nodes: Vec::new(),
             active: Vec::new(),
             is_active: vec![false; n_nodes],
         };
@@ -440,6 +443,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 }
             }
         }
+        self.grid.loaded_nodes = (0..self.mesh.n_nodes() as u32)
+            .filter(|&n| self.grid.nodal_load[n as usize] != [0.0; 2])
+            .collect();
         self.loaded = force
             .into_iter()
             .enumerate()

@@ -133,10 +133,12 @@ impl<M: Material, const K: usize> Solver<M, K> {
             }
         }
         if q != 0.0 {
-            for &n in &g.active {
+            for &n in &g.loaded_nodes {
                 let n = n as usize;
-                g.f_ext[n][0] += q * g.nodal_load[n][0];
-                g.f_ext[n][1] += q * g.nodal_load[n][1];
+                if g.is_active[n] {
+                    g.f_ext[n][0] += q * g.nodal_load[n][0];
+                    g.f_ext[n][1] += q * g.nodal_load[n][1];
+                }
             }
         }
     }
