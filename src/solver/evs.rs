@@ -49,15 +49,15 @@ impl Evs {
         let cells = &layout.cells;
         // 1. the cell's volumetric strain increment: the volume-weighted mean
         //    of its particles' (constant in a triangle)
-        for_chunks(cells.len(), |r| {
-            for k in r {
+        layout.for_all_blocks(|slots| {
+            for k in slots {
                 let (mut dv, mut v) = (0.0, 0.0);
                 for &i in layout.particles.row(k) {
                     let i = i as usize;
                     dv += volume[i] * (de[i][0] + de[i][1]);
                     v += volume[i];
                 }
-                // SAFETY: one chunk per cell.
+                // SAFETY: each cell is in one block.
                 unsafe { *cell_dv.get(cells[k] as usize) = dv / v };
                 unsafe { *cell_vol.get(cells[k] as usize) = v };
             }
@@ -91,8 +91,8 @@ impl Evs {
         // 3. the cell's enhanced value, the mean of its nodes' (Eq. 18), and
         // 4. each particle's normal strains corrected to it (Eq. 19)
         let de = Shared::new(de);
-        for_chunks(cells.len(), |r| {
-            for k in r {
+        layout.for_all_blocks(|slots| {
+            for k in slots {
                 let c = cells[k] as usize;
                 let nodes = &mesh.cells[c][..mesh.kinds[c].nodes()];
                 // SAFETY: nodes are only read here.
@@ -102,7 +102,7 @@ impl Evs {
                     .sum();
                 let bar = sum / nodes.len() as f64;
                 for &i in layout.particles.row(k) {
-                    // SAFETY: each particle is in one cell, each cell in one chunk.
+                    // SAFETY: each particle is in one cell, each cell in one block.
                     let d = unsafe { de.get(i as usize) };
                     let corr = 0.5 * (d[0] + d[1] - bar);
                     d[0] -= corr;

@@ -229,6 +229,20 @@ impl Layout {
         }
     }
 
+    /// Run `f` on the slots of every block, all blocks in parallel: `f` may
+    /// write to its own cells and their particles, not to nodes.
+    #[inline]
+    pub fn for_all_blocks(&self, f: impl Fn(Range<usize>) + Sync) {
+        let n = self.blocks.len().saturating_sub(1);
+        if self.particles.items.len() < PARALLEL_MIN {
+            for b in 0..n {
+                f(self.block(b as u32));
+            }
+        } else {
+            (0..n as u32).into_par_iter().for_each(|b| f(self.block(b)));
+        }
+    }
+
     /// Run `f` on every particle, block by block as [`Layout::for_blocks`].
     #[inline]
     pub fn for_particles(&self, f: impl Fn(usize) + Sync) {
