@@ -310,10 +310,17 @@ fn reordering_particles_in_memory_changes_no_bit_of_the_result() {
 
 #[test]
 fn one_and_two_threads_give_identical_csv_and_vtu() {
+    // 10,000 particles: every loop runs in parallel chunks on two threads
+    for adaptive in [false, true] {
+        identical_on_one_and_two_threads(adaptive);
+    }
+}
+
+fn identical_on_one_and_two_threads(adaptive: bool) {
     let exe = env!("CARGO_BIN_EXE_mpm");
     let mut outs = Vec::new();
     for threads in [1, 2] {
-        let out = out_dir(&format!("threads-{threads}"));
+        let out = out_dir(&format!("threads-{threads}-{adaptive}"));
         let r = std::process::Command::new(exe)
             .args([
                 "run",
@@ -328,6 +335,8 @@ fn one_and_two_threads_give_identical_csv_and_vtu() {
             .args([
                 "--set",
                 &format!("solver.threads={threads}"),
+                "--set",
+                &format!("solver.adaptive_damping={adaptive}"),
                 "--out",
                 out.to_str().unwrap(),
             ])
@@ -345,6 +354,9 @@ fn one_and_two_threads_give_identical_csv_and_vtu() {
     for f in files {
         let a = std::fs::read(outs[0].join(&f)).unwrap();
         let b = std::fs::read(outs[1].join(&f)).unwrap();
-        assert!(a == b, "{f} differs between 1 and 2 threads");
+        assert!(
+            a == b,
+            "{f} differs between 1 and 2 threads (adaptive damping {adaptive})"
+        );
     }
 }
