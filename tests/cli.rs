@@ -302,3 +302,46 @@ fn bench_prints_a_row_per_case_and_thread_count() {
     let bad = mpm(&["bench", "--cases", "nope"]);
     fails_with(&bad, &["--cases", "nope"]);
 }
+
+/// SIGTERM mid-run: the run stops at its next check, writes a last frame and
+/// a summary that says so, and exits with 130.
+#[cfg(unix)]
+#[test]
+fn sigterm_stops_a_run_with_its_output_and_an_honest_summary() {
+    let d = tmp("sigterm").join("o");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mpm"))
+        .args(["run", "-q", "--set", "mesh.block.h=0.1", "--out"])
+        .arg(&d)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // wait for the first pressure frame, then ask it to stop
+    let t = std::time::Instant::now();
+    while !d.join("particles_0001.vtu").exists() {
+        assert!(t.elapsed().as_secs() < 120, "no frame written");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    // SAFETY: a plain kill(2) of our own child.
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    let status = child.wait().unwrap();
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    assert_eq!(status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(v["stop"]["reason"], "interrupted");
+    let rows = std::fs::read_to_string(d.join("load_displacement.csv")).unwrap();
+    let pvd = std::fs::read_to_string(d.join("particles.pvd")).unwrap();
+    let frames = pvd.matches("<DataSet").count();
+    assert!(frames >= 2, "{pvd}");
+    // every frame the collection names is on disk
+    for k in 0..frames {
+        assert!(
+            d.join(format!("particles_{k:04}.vtu")).exists(),
+            "frame {k}"
+        );
+    }
+    assert!(rows.lines().count() >= 2, "{rows}");
+}
