@@ -120,33 +120,35 @@ pub fn bench(
         .build()
         .expect("thread pool");
     let (steps, rate, t) = pool.install(|| {
-        if kind == "column" {
-            let mats: Vec<Elastic> = models.iter().map(|m| *m.elastic()).collect();
-            measure(
-                Solver::<Elastic, 4>::new(mesh, p, mats, &case).expect("solver"),
-                0.0,
-                seconds,
-                repeat,
-            )
-        } else {
-            let mats: Vec<Tresca> = crate::material::Model::tresca_of(&models);
-            // Under 400 kPa, where the soil below the footing edge yields.
-            if kind == "footing-tri" {
+        crate::solver::par::with_awake_pool(|| {
+            if kind == "column" {
+                let mats: Vec<Elastic> = models.iter().map(|m| *m.elastic()).collect();
                 measure(
-                    Solver::<Tresca, 3>::new(mesh, p, mats, &case).expect("solver"),
-                    400e3,
+                    Solver::<Elastic, 4>::new(mesh, p, mats, &case).expect("solver"),
+                    0.0,
                     seconds,
                     repeat,
                 )
             } else {
-                measure(
-                    Solver::<Tresca, 4>::new(mesh, p, mats, &case).expect("solver"),
-                    400e3,
-                    seconds,
-                    repeat,
-                )
+                let mats: Vec<Tresca> = crate::material::Model::tresca_of(&models);
+                // Under 400 kPa, where the soil below the footing edge yields.
+                if kind == "footing-tri" {
+                    measure(
+                        Solver::<Tresca, 3>::new(mesh, p, mats, &case).expect("solver"),
+                        400e3,
+                        seconds,
+                        repeat,
+                    )
+                } else {
+                    measure(
+                        Solver::<Tresca, 4>::new(mesh, p, mats, &case).expect("solver"),
+                        400e3,
+                        seconds,
+                        repeat,
+                    )
+                }
             }
-        }
+        })
     });
     let total = t.p2g + t.grid + t.g2p + t.stress + t.relocate;
     let shares = [t.p2g, t.grid, t.g2p, t.stress, t.relocate].map(|x| x / total.max(1e-30));

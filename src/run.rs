@@ -256,7 +256,7 @@ pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, 
         .num_threads(case.solver.threads)
         .build()
         .map_err(|e| InputError::new(case_file, format!("solver.threads: {e}")))?;
-    pool.install(|| solve(case, case_file, opts))
+    pool.install(|| crate::solver::par::with_awake_pool(|| solve(case, case_file, opts)))
 }
 
 fn solve(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, RunError> {

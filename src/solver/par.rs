@@ -58,6 +58,48 @@ pub fn sum_chunks<const N: usize>(
     total
 }
 
+/// Run `f` on this pool's thread while the pool's other threads poll for
+/// work instead of sleeping. A time step is a string of short parallel loops
+/// with serial work between them; a worker that falls asleep in a gap costs
+/// a wake-up at the next loop, which on a small case is most of the loop.
+/// The pollers run whatever the loops put up, so results do not change.
+pub fn with_awake_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    struct Done<'a>(&'a AtomicBool);
+    impl Drop for Done<'_> {
+        fn drop(&mut self) {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+    let others = rayon::current_num_threads().saturating_sub(1);
+    if others == 0 || rayon::current_thread_index().is_none() {
+        return f();
+    }
+    let done = AtomicBool::new(false);
+    let me = rayon::current_thread_index();
+    let mut out = None;
+    rayon::scope(|s| {
+        for _ in 0..others {
+            s.spawn(|_| {
+                // this thread may pick a poller up while f waits on a loop:
+                // polling here would never return to f
+                if rayon::current_thread_index() == me {
+                    return;
+                }
+                while !done.load(Ordering::Acquire) {
+                    if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                        std::hint::spin_loop();
+                    }
+                }
+            });
+        }
+        // even if f panics, the pollers stop and the scope can end
+        let _done = Done(&done);
+        out = Some(f());
+    });
+    out.expect("f ran")
+}
+
 /// A slice that chunks of a parallel loop write to at indices no other chunk
 /// touches: particles of its own range, or the nodes of blocks of one colour.
 #[derive(Clone, Copy)]
@@ -94,6 +136,30 @@ impl<T> Shared<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_awake_pool_runs_the_loops_and_ends_even_on_a_panic() {
+        let v: Vec<f64> = (0..50_000).map(|i| (i as f64).cos()).collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let mut partials = Vec::new();
+        let inline = sum_chunks::<1>(v.len(), &mut partials, |r| [v[r].iter().sum()]);
+        let awake = pool.install(|| {
+            with_awake_pool(|| {
+                let mut partials = Vec::new();
+                (0..100)
+                    .map(|_| sum_chunks::<1>(v.len(), &mut partials, |r| [v[r].iter().sum()])[0])
+                    .collect::<Vec<f64>>()
+            })
+        });
+        assert!(awake.iter().all(|s| s.to_bits() == inline[0].to_bits()));
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.install(|| with_awake_pool(|| panic!("in the solve")))
+        }));
+        assert!(r.is_err(), "the panic comes back, the pollers stop");
+    }
 
     #[test]
     fn chunked_sums_do_not_depend_on_the_pool() {
