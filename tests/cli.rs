@@ -142,52 +142,47 @@ fn bad_case_files_name_the_file_the_line_and_the_key() {
     );
 }
 
+/// A short run of the default case on 1.0 m cells with `sets`: it must
+/// succeed; returns its stderr and summary.json.
+fn short_run(name: &str, sets: &[&str]) -> (String, serde_json::Value) {
+    let d = tmp(name).join("o");
+    let mut args = vec!["run", "--set", "mesh.block.h=1.0", "--set", "load.max=4e3"];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    args.extend(["--out", d.to_str().unwrap()]);
+    let r = mpm(&args);
+    let err = String::from_utf8_lossy(&r.stderr).to_string();
+    assert!(r.status.success(), "{err}");
+    let v = serde_json::from_slice(&std::fs::read(d.join("summary.json")).unwrap()).unwrap();
+    (err, v)
+}
+
 #[test]
 fn one_particle_per_quad_is_warned_about() {
-    let d = tmp("hourglass");
-    let r = mpm(&[
-        "run",
-        "--set",
-        "particles.per_cell=1",
-        "--set",
-        "mesh.block.h=1.0",
-        "--set",
-        "load.max=4e3",
-        "--out",
-        d.join("o").to_str().unwrap(),
-    ]);
-    assert!(r.status.success());
-    let err = String::from_utf8_lossy(&r.stderr);
+    let (err, v) = short_run("hourglass", &["particles.per_cell=1"]);
     assert!(
         err.contains("warning: 1 particle per quad") && err.contains("hourglass"),
         "{err}"
     );
-    let v: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(d.join("o/summary.json")).unwrap()).unwrap();
     assert!(v["warnings"][0].as_str().unwrap().contains("hourglass"));
 }
 
 #[test]
 fn a_local_damping_that_adaptive_damping_replaces_is_warned_about() {
-    let d = tmp("damping");
-    let r = mpm(&[
-        "run",
-        "--set",
-        "solver.adaptive_damping=true",
-        "--set",
-        "solver.damping=0.5",
-        "--set",
-        "mesh.block.h=1.0",
-        "--set",
-        "load.max=4e3",
-        "--out",
-        d.join("o").to_str().unwrap(),
-    ]);
-    assert!(r.status.success());
-    let err = String::from_utf8_lossy(&r.stderr);
+    let (err, v) = short_run(
+        "damping",
+        &["solver.adaptive_damping=true", "solver.damping=0.5"],
+    );
     assert!(
         err.contains("warning: solver.damping = 0.5 is not used"),
         "{err}"
+    );
+    assert!(
+        v["warnings"][0]
+            .as_str()
+            .unwrap()
+            .contains("adaptive_damping")
     );
 }
 
