@@ -3,6 +3,8 @@
 /// Stress components per particle: xx, yy, xy, zz (plane strain keeps zz).
 pub const STRESS: usize = 4;
 
+/// Every field is permuted when the solver puts particles back in cell order
+/// (`solver::reorder`): a new field must be added there too.
 #[derive(Clone, Debug, Default)]
 pub struct Particles {
     /// Current position.
