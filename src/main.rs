@@ -282,6 +282,9 @@ fn run(cli: Cli) -> Result<()> {
                 bail!("--density {density}: must be a positive number");
             }
             let mesh = read_mesh(&file)?;
+            for w in &mesh.warnings {
+                eprintln!("warning: {w}");
+            }
             let groups = mesh.cell_group_index();
             let rho: Vec<f64> = groups
                 .iter()

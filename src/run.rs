@@ -213,7 +213,7 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<(Mesh, Particles, Vec<Mode
 
 /// What a case does that a user should hear about before trusting it.
 pub fn warnings(case: &Case, mesh: &Mesh) -> Vec<String> {
-    let mut w = Vec::new();
+    let mut w = mesh.warnings.clone();
     if case.particles.per_cell == 1 && mesh.count(CellKind::Quad4) > 0 {
         w.push(
             "1 particle per quad integrates each quad at one point: its hourglass modes have no stiffness \

@@ -88,6 +88,144 @@ fn every_format_gives_the_same_mesh() {
     }
 }
 
+/// Cell by cell against Gmsh's own API (`<file>.cells.json`, written by
+/// scripts/make_fixtures.py): every cell has the coordinates Gmsh gives
+/// its element's nodes, in Gmsh's order or reversed (a clockwise cell is
+/// reoriented), and every Gmsh element is a cell.
+fn same_cells_as_gmsh(name: &str) {
+    let m = read(name);
+    let text = std::fs::read_to_string(fixture(&format!("{name}.cells.json"))).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut by_tag = std::collections::HashMap::new();
+    let mut polygons = std::collections::HashSet::new();
+    for c in json["cells"].as_array().unwrap() {
+        let xy: Vec<[f64; 2]> = c["xy"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+            .collect();
+        let mut key: Vec<[u64; 2]> = xy
+            .iter()
+            .map(|p| [p[0].to_bits(), p[1].to_bits()])
+            .collect();
+        key.sort();
+        polygons.insert(key);
+        by_tag.insert(c["tag"].as_u64().unwrap(), xy);
+    }
+    let mut area = 0.0;
+    let mut mine = std::collections::HashSet::new();
+    for c in 0..m.n_cells() {
+        let k = m.kinds[c].nodes();
+        let got: Vec<[f64; 2]> = m.cells[c][..k]
+            .iter()
+            .map(|&n| m.nodes[n as usize])
+            .collect();
+        let want = by_tag
+            .get(&m.cell_tags[c])
+            .unwrap_or_else(|| panic!("{name}: cell {} is not a Gmsh element", m.cell_tags[c]));
+        let mut reversed = want.clone();
+        reversed.reverse();
+        // a reoriented cell starts from its last node: compare as cycles
+        let cycle =
+            |a: &[[f64; 2]], b: &[[f64; 2]]| (0..k).any(|s| (0..k).all(|i| a[i] == b[(i + s) % k]));
+        assert!(
+            want.len() == k && (cycle(&got, want) || cycle(&got, &reversed)),
+            "{name}: cell {} has nodes {got:?}, Gmsh says {want:?}",
+            m.cell_tags[c]
+        );
+        let mut key: Vec<[u64; 2]> = got
+            .iter()
+            .map(|p| [p[0].to_bits(), p[1].to_bits()])
+            .collect();
+        key.sort();
+        mine.insert(key);
+        area += m.areas[c];
+    }
+    assert_eq!(
+        mine, polygons,
+        "{name}: the cells are Gmsh's elements, each once"
+    );
+    assert!((area - 2.0).abs() < 1e-12, "{name}: area {area}");
+}
+
+#[test]
+fn dense_tags_out_of_file_order_read_as_gmsh_reads_them() {
+    for name in [
+        "renumbered-41-ascii.msh",
+        "renumbered-41-binary.msh",
+        "renumbered-tri-41.msh",
+        "resaved-41-ascii.msh",
+        "resaved-41-binary.msh",
+        "meshio-41-ascii.msh",
+        "meshio-41-binary.msh",
+        "parametric-41.msh",
+    ] {
+        same_cells_as_gmsh(name);
+    }
+    // the fixtures do what they are for: tags 1..N, not in file order
+    let m = read("renumbered-41-ascii.msh");
+    let mut tags = m.node_tags.clone();
+    assert!(!tags.is_sorted());
+    tags.sort();
+    assert_eq!(tags, (1..=m.n_nodes() as u64).collect::<Vec<_>>());
+    // a re-saved 2.2 file holds each cell of two groups twice: one cell
+    let m = read("resaved-41-ascii.msh");
+    assert_eq!(m.n_cells(), 35);
+    assert_eq!(m.cell_set("clay").unwrap().cells.len(), 26);
+    assert_eq!(m.cell_set("soil").unwrap().cells.len(), 35);
+    assert!(
+        m.notes.iter().any(|n| n.contains("26 elements repeat")),
+        "{:?}",
+        m.notes
+    );
+}
+
+#[test]
+fn old_formats_are_named_with_the_command_that_resaves_them() {
+    for (name, what) in [
+        ("msh1.msh", "MSH 1"),
+        ("msh3.msh", "MSH 3"),
+        ("msh40.msh", "MSH 4.0"),
+    ] {
+        let e = err_of(name, &std::fs::read(fixture(name)).unwrap());
+        assert!(
+            e.contains(&format!("{what} is not supported")) && e.contains("-save -format msh41"),
+            "{name}: {e}"
+        );
+    }
+}
+
+#[test]
+fn suspicious_meshes_are_read_with_a_warning() {
+    let m = read("saveall-22.msh");
+    assert!(m.cell_sets.is_empty() && m.edge_sets.is_empty());
+    assert!(
+        m.warnings.len() == 1 && m.warnings[0].contains("Mesh.SaveAll"),
+        "{:?}",
+        m.warnings
+    );
+    let m = read("seam-41.msh");
+    assert!(
+        m.warnings.len() == 1 && m.warnings[0].contains("not fragmented"),
+        "{:?}",
+        m.warnings
+    );
+    // the seam is the line x = 1: 4 edges on the left, 5 on the right
+    assert!(
+        m.warnings[0].starts_with("9 cell edges"),
+        "{}",
+        m.warnings[0]
+    );
+    for name in [
+        "mixed-41-ascii.msh",
+        "mixed-22-binary.msh",
+        "renumbered-41-ascii.msh",
+    ] {
+        assert!(read(name).warnings.is_empty(), "{name}");
+    }
+}
+
 #[test]
 fn adjacency_of_an_imported_mesh_is_consistent() {
     let m = read("mixed-22-binary.msh");
@@ -145,8 +283,9 @@ fn empty_and_garbage_files_are_errors() {
     assert!(err_of("e.msh", b"").contains("empty file"));
     assert!(err_of("e.msh", b"\n  \n").contains("empty file"));
     assert!(err_of("g.msh", b"hello world\n").contains("no $MeshFormat"));
+    assert!(err_of("v.msh", b"$MeshFormat\n3.0 0 8\n$EndMeshFormat\n").contains("MSH 3"));
     assert!(
-        err_of("v.msh", b"$MeshFormat\n3.0 0 8\n$EndMeshFormat\n")
+        err_of("v.msh", b"$MeshFormat\n5.2 0 8\n$EndMeshFormat\n")
             .contains("unsupported MSH version")
     );
     for name in ["mixed-41-ascii.msh", "mixed-22-ascii.msh"] {

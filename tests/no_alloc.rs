@@ -14,9 +14,21 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    // Count only the stepping thread's allocations: the test harness's own
+    // threads may allocate at any time.
+    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.with(|c| c.get()) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: forwarded as is to the system allocator.
         unsafe { System.alloc(layout) }
     }
@@ -25,7 +37,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: forwarded as is to the system allocator.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -58,9 +70,11 @@ fn time_steps_allocate_nothing() {
         let ids_before = s.p.id.clone();
         let reorders = s.reorder.count;
         let before = ALLOCATIONS.load(Ordering::Relaxed);
+        COUNTING.with(|c| c.set(true));
         for _ in 0..2000 {
             s.step().unwrap();
         }
+        COUNTING.with(|c| c.set(false));
         let made = ALLOCATIONS.load(Ordering::Relaxed) - before;
         let mut at = vec![0; s.p.len()];
         for (k, &i) in ids_before.iter().enumerate() {

@@ -1,11 +1,12 @@
-//! Gmsh `.msh` import, versions 4.1 (through mshio) and 2.2 (our own reader),
-//! ASCII and binary. Both readers produce [`GmshData`]; [`assemble`] turns it
+//! Gmsh `.msh` import, versions 4.1 and 2.2, ASCII and binary, each with
+//! its own reader. Both readers produce [`GmshData`]; [`assemble`] turns it
 //! into a [`RawMesh`] with the checks users need: element types, 2D-ness,
 //! missing nodes, and named physical groups.
 
 use super::{CellKind, CellSet, EdgeSet, Mesh, NONE, NodeSet, RawMesh};
 use crate::error::InputError;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 use std::path::Path;
 
 /// What both readers produce: Gmsh's view of the file, tags and all.
@@ -58,8 +59,22 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Format), InputError> {
     if bytes.iter().all(|b| b.is_ascii_whitespace()) {
         return Err(InputError::new(path, "empty file"));
     }
-    let header = section_body(bytes, "MeshFormat")
-        .ok_or_else(|| InputError::new(path, "not a Gmsh mesh: no $MeshFormat section"))?;
+    let resave = |what: &str| {
+        format!(
+            "{what} is not supported: re-save it as MSH 4.1 with `gmsh {} -save -format msh41 -o new.msh`",
+            path.display()
+        )
+    };
+    let Some(header) = section_body(bytes, "MeshFormat") else {
+        // MSH 1, from Gmsh before 2.0, has no header: its nodes come first.
+        if find_line(bytes, b"$NOD", 0).is_some() || find_line(bytes, b"$NOE", 0).is_some() {
+            return Err(InputError::at(path, "$NOD", resave("MSH 1")));
+        }
+        return Err(InputError::new(
+            path,
+            "not a Gmsh mesh: no $MeshFormat section",
+        ));
+    };
     let line = first_line(header);
     let mut it = line.split_ascii_whitespace();
     let version = it.next().unwrap_or("").to_string();
@@ -74,7 +89,6 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Format), InputError> {
             ));
         }
     };
-    // mshio panics on a data size it has no parser for: refuse it here.
     let size = it.next().unwrap_or("");
     if size != "8" {
         return Err(fail(
@@ -89,12 +103,8 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Format), InputError> {
         "2.2" | "2.1" | "2.0" | "2" => {
             super::msh22::parse(bytes, binary).map_err(|(p, w)| fail(&p, w))?
         }
-        "4" | "4.0" => {
-            return Err(fail(
-                "$MeshFormat",
-                "MSH 4.0 is not supported: save as 4.1 or 2.2 (gmsh -format msh41)".into(),
-            ));
-        }
+        "4" | "4.0" => return Err(fail("$MeshFormat", resave("MSH 4.0"))),
+        v if v.starts_with('3') => return Err(fail("$MeshFormat", resave("MSH 3"))),
         v => {
             return Err(fail(
                 "$MeshFormat",
@@ -250,6 +260,23 @@ impl TagIndex {
     }
 }
 
+/// A polygon's node indices whatever its first node and direction: the
+/// smallest first, then its smaller neighbour; a triangle's fourth is NONE.
+fn polygon_key(nodes: &[u32]) -> [u32; 4] {
+    let k = nodes.len();
+    let first = (0..k).min_by_key(|&i| nodes[i]).expect("a cell has nodes");
+    let (next, prev) = (nodes[(first + 1) % k], nodes[(first + k - 1) % k]);
+    let mut key = [NONE; 4];
+    for (j, slot) in key.iter_mut().enumerate().take(k) {
+        *slot = if next < prev {
+            nodes[(first + j) % k]
+        } else {
+            nodes[(first + k - j) % k]
+        };
+    }
+    key
+}
+
 /// Turn Gmsh's elements and groups into cells, edge sets and node sets.
 fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
     let elements = |w: String| ("$Elements".to_string(), w);
@@ -258,6 +285,9 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
     let mut cell_of = vec![NONE; n_el];
     let mut cells = Vec::new();
     let mut used = vec![false; d.node_tags.len()];
+    let mut seen: HashMap<[u32; 4], u32, BuildHasherDefault<FastHash>> =
+        HashMap::with_capacity_and_hasher(n_el, Default::default());
+    let mut merged = 0usize;
     // Wrong cells first: a second-order mesh is a fault of its cells, not its lines.
     for (e, &t) in d.etype.iter().enumerate() {
         if matches!(element_info(t), Some((_, 2 | 3, _))) && t != 2 && t != 3 {
@@ -294,13 +324,23 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
         }
         match (dim, t) {
             (2, 2) | (2, 3) => {
-                cell_of[e] = cells.len() as u32;
                 let kind = if t == 2 {
                     CellKind::Tri3
                 } else {
                     CellKind::Quad4
                 };
-                cells.push((kind, tag, conn));
+                // The same cell twice (one cell in two physical groups, as
+                // Gmsh writes a 2.2 file re-saved as 4.1) is one cell.
+                let next = cells.len() as u32;
+                let c = *seen
+                    .entry(polygon_key(&conn[..kind.nodes()]))
+                    .or_insert(next);
+                if c == next {
+                    cells.push((kind, tag, conn));
+                } else {
+                    merged += 1;
+                }
+                cell_of[e] = c;
             }
             (1, 1) | (0, _) => {}
             (1, _) => {
@@ -338,6 +378,17 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
         cells,
         ..Default::default()
     };
+    if merged > 0 {
+        raw.notes.push(format!(
+            "{merged} elements repeat the nodes of another and were read as one cell in several groups (as Gmsh writes a re-saved 2.2 file)"
+        ));
+    }
+    if d.groups.is_empty() && !d.names.is_empty() {
+        raw.warnings.push(format!(
+            "$PhysicalNames lists {} groups but no element belongs to one (physical tag 0 everywhere, as Gmsh writes with Mesh.SaveAll = 1): the mesh has no groups; save it with Mesh.SaveAll = 0",
+            d.names.len()
+        ));
+    }
     for k in keys {
         let members = &d.groups[k];
         let name = name_of(k);
@@ -365,6 +416,9 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
                         nodes.extend([a, b]);
                     }
                 }
+                // an edge listed twice would carry its load twice
+                edges.sort_unstable_by_key(|&[a, b]| (a.min(b), a.max(b)));
+                edges.dedup_by_key(|&mut [a, b]| (a.min(b), a.max(b)));
                 nodes.sort_unstable();
                 nodes.dedup();
                 raw.edge_sets.push(EdgeSet { name, edges, nodes });
@@ -386,4 +440,33 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
         }
     }
     Ok(raw)
+}
+
+/// A multiply-rotate hash for the element keys: several times faster than
+/// SipHash, and these keys come from a file, not from an attacker.
+#[derive(Default)]
+pub(super) struct FastHash(u64);
+
+impl Hasher for FastHash {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    #[inline]
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(x as u64);
+    }
+    fn write_i32(&mut self, x: i32) {
+        self.write_u64(x as u32 as u64);
+    }
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }

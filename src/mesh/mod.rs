@@ -2,6 +2,7 @@
 //! adjacency the solver walks when particles move.
 
 pub mod block;
+mod cursor;
 pub mod gmsh;
 mod msh22;
 mod msh41;
@@ -75,6 +76,9 @@ pub struct RawMesh {
     pub cell_sets: Vec<CellSet>,
     pub edge_sets: Vec<EdgeSet>,
     pub node_sets: Vec<NodeSet>,
+    /// What the reader noticed: informative, and worth a warning.
+    pub notes: Vec<String>,
+    pub warnings: Vec<String>,
 }
 
 /// Compressed rows: the items of row `r` are `items[offsets[r]..offsets[r + 1]]`.
@@ -114,6 +118,8 @@ pub struct Mesh {
     pub neighbours: Vec<[u32; 4]>,
     /// Things worth telling the user that are not errors.
     pub notes: Vec<String>,
+    /// Things that may spoil a run, said before it starts.
+    pub warnings: Vec<String>,
 }
 
 impl Mesh {
@@ -128,6 +134,8 @@ impl Mesh {
             cell_sets,
             edge_sets,
             node_sets,
+            notes: mut read_notes,
+            mut warnings,
         } = raw;
         if raw_cells.is_empty() {
             return Err("no 2D cells (3-node triangles or 4-node quads) in the mesh".into());
@@ -191,7 +199,7 @@ impl Mesh {
             areas.push(area);
             heights.push(height);
         }
-        let mut notes = Vec::new();
+        let mut notes = std::mem::take(&mut read_notes);
         if reoriented > 0 {
             notes.push(format!(
                 "{reoriented} clockwise cells reoriented to counter-clockwise (first: element {first_reoriented})"
@@ -199,6 +207,9 @@ impl Mesh {
         }
         let node_cells = build_node_cells(nodes.len(), &cells, &kinds);
         let neighbours = build_neighbours(&cells, &kinds, &node_cells);
+        if let Some(w) = seams(&nodes, &cells, &kinds, &neighbours) {
+            warnings.push(w);
+        }
         let mut used = vec![false; nodes.len()];
         for (c, k) in cells.iter().zip(&kinds) {
             for &n in &c[..k.nodes()] {
@@ -235,6 +246,7 @@ impl Mesh {
             node_cells,
             neighbours,
             notes,
+            warnings,
         })
     }
 
@@ -390,6 +402,104 @@ fn build_neighbours(cells: &[[u32; 4]], kinds: &[CellKind], node_cells: &Csr) ->
         }
     }
     nb
+}
+
+/// Boundary edges that lie along another cell's boundary edge without
+/// sharing its nodes: surfaces meshed side by side but never fragmented.
+/// Their grids are not joined, so nothing crosses the seam.
+fn seams(
+    nodes: &[[f64; 2]],
+    cells: &[[u32; 4]],
+    kinds: &[CellKind],
+    neighbours: &[[u32; 4]],
+) -> Option<String> {
+    let mut edges: Vec<(u32, u32)> = Vec::new();
+    let mut longest = 0.0f64;
+    for (c, (conn, kind)) in cells.iter().zip(kinds).enumerate() {
+        let k = kind.nodes();
+        for e in 0..k {
+            if neighbours[c][e] == NONE {
+                let (a, b) = (conn[e], conn[(e + 1) % k]);
+                let (pa, pb) = (nodes[a as usize], nodes[b as usize]);
+                longest = longest.max((pb[0] - pa[0]).hypot(pb[1] - pa[1]));
+                edges.push((a, b));
+            }
+        }
+    }
+    if edges.is_empty() || !(longest > 0.0) {
+        return None;
+    }
+    // Buckets of the longest edge's size: an edge touches at most four.
+    let bucket = |p: [f64; 2]| {
+        (
+            (p[0] / longest).floor() as i64,
+            (p[1] / longest).floor() as i64,
+        )
+    };
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<u32>> = Default::default();
+    for (i, &(a, b)) in edges.iter().enumerate() {
+        let (ba, bb) = (bucket(nodes[a as usize]), bucket(nodes[b as usize]));
+        for x in ba.0.min(bb.0)..=ba.0.max(bb.0) {
+            for y in ba.1.min(bb.1)..=ba.1.max(bb.1) {
+                grid.entry((x, y)).or_default().push(i as u32);
+            }
+        }
+    }
+    let mut count = 0usize;
+    let mut first: Option<[f64; 2]> = None;
+    let mut flagged = vec![false; edges.len()];
+    let mut keys: Vec<_> = grid.keys().copied().collect();
+    keys.sort_unstable();
+    for key in keys {
+        let list = &grid[&key];
+        for (x, &i) in list.iter().enumerate() {
+            for &j in &list[x + 1..] {
+                let (e, f) = (edges[i as usize], edges[j as usize]);
+                if flagged[i as usize] && flagged[j as usize] {
+                    continue;
+                }
+                if overlap(nodes, e, f) {
+                    for k in [i, j] {
+                        if !flagged[k as usize] {
+                            flagged[k as usize] = true;
+                            count += 1;
+                        }
+                    }
+                    let (pa, pb) = (nodes[e.0 as usize], nodes[e.1 as usize]);
+                    let mid = [0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1])];
+                    if first.is_none_or(|m| (mid[0], mid[1]) < (m[0], m[1])) {
+                        first = Some(mid);
+                    }
+                }
+            }
+        }
+    }
+    first.map(|m| {
+        format!(
+            "{count} cell edges lie along other cells' edges without sharing their nodes (first near ({:.6}, {:.6})): surfaces meshed apart, not fragmented; particles cannot cross that seam and the two sides do not interact. In Gmsh, fragment the surfaces (BooleanFragments) or build them on shared curves",
+            m[0], m[1]
+        )
+    })
+}
+
+/// Do boundary edges `e` and `f` (no node in common) lie on one line and
+/// overlap over a length?
+fn overlap(nodes: &[[f64; 2]], e: (u32, u32), f: (u32, u32)) -> bool {
+    if e.0 == f.0 || e.0 == f.1 || e.1 == f.0 || e.1 == f.1 {
+        return false;
+    }
+    let (a, b) = (nodes[e.0 as usize], nodes[e.1 as usize]);
+    let (c, d) = (nodes[f.0 as usize], nodes[f.1 as usize]);
+    let t = [b[0] - a[0], b[1] - a[1]];
+    let len = t[0].hypot(t[1]);
+    let tol = 1e-9 * len;
+    let off = |p: [f64; 2]| (t[0] * (p[1] - a[1]) - t[1] * (p[0] - a[0])) / len;
+    if off(c).abs() > tol || off(d).abs() > tol {
+        return false;
+    }
+    let along = |p: [f64; 2]| (t[0] * (p[0] - a[0]) + t[1] * (p[1] - a[1])) / len;
+    let (s0, s1) = (along(c).min(along(d)), along(c).max(along(d)));
+    s1.min(len) - s0.max(0.0) > tol
 }
 
 #[cfg(test)]

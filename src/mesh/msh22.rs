@@ -1,103 +1,16 @@
-//! Our own MSH 2.2 reader, ASCII and binary (mshio reads only 4.1).
+//! Our own MSH 2.2 reader, ASCII and binary.
 //!
 //! In 2.2 an element in several physical groups is written once per group,
 //! under a new tag each time; copies (same type, same nodes) are merged into
 //! one element, which keeps the first tag.
 
-use super::gmsh::{GmshData, element_info, find_line};
+use super::cursor::{Cursor, Fault};
+use super::gmsh::{FastHash, GmshData, element_info};
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
-
-type Fault = (String, String);
-
-struct Cursor<'a> {
-    b: &'a [u8],
-    pos: usize,
-    section: &'static str,
-}
-
-impl<'a> Cursor<'a> {
-    fn line_no(&self) -> usize {
-        self.b[..self.pos.min(self.b.len())]
-            .iter()
-            .filter(|&&c| c == b'\n')
-            .count()
-            + 1
-    }
-    fn fault(&self, what: impl Into<String>) -> Fault {
-        (
-            format!("{} (line {})", self.section, self.line_no()),
-            what.into(),
-        )
-    }
-    fn token(&mut self) -> Option<&'a str> {
-        while self.pos < self.b.len() && self.b[self.pos].is_ascii_whitespace() {
-            self.pos += 1;
-        }
-        let start = self.pos;
-        while self.pos < self.b.len() && !self.b[self.pos].is_ascii_whitespace() {
-            self.pos += 1;
-        }
-        (self.pos > start)
-            .then(|| std::str::from_utf8(&self.b[start..self.pos]).unwrap_or("\u{fffd}"))
-    }
-    fn parse<T: std::str::FromStr>(&mut self, what: &str) -> Result<T, Fault> {
-        match self.token() {
-            Some(t) => t
-                .parse()
-                .map_err(|_| self.fault(format!("expected {what}, found {t:?}"))),
-            None => Err(self.fault(format!("unexpected end of file: expected {what}"))),
-        }
-    }
-    /// Skip to just past the end of the current line (before binary data).
-    fn next_line(&mut self) {
-        while self.pos < self.b.len() && self.b[self.pos] != b'\n' {
-            self.pos += 1;
-        }
-        self.pos = (self.pos + 1).min(self.b.len());
-    }
-    fn bytes(&mut self, n: usize, what: &str) -> Result<&'a [u8], Fault> {
-        if self.pos + n > self.b.len() {
-            return Err(self.fault(format!("file truncated in {what}")));
-        }
-        let s = &self.b[self.pos..self.pos + n];
-        self.pos += n;
-        Ok(s)
-    }
-    fn i32(&mut self, what: &str) -> Result<i32, Fault> {
-        Ok(i32::from_le_bytes(
-            self.bytes(4, what)?.try_into().expect("4 bytes"),
-        ))
-    }
-    fn f64(&mut self, what: &str) -> Result<f64, Fault> {
-        Ok(f64::from_le_bytes(
-            self.bytes(8, what)?.try_into().expect("8 bytes"),
-        ))
-    }
-    fn expect(&mut self, tag: &str, counted: &str) -> Result<(), Fault> {
-        match self.token() {
-            Some(t) if t == tag => Ok(()),
-            Some(t) => Err(self.fault(format!("expected {tag} after {counted}, found {t:?}: the header count is larger or smaller than the data"))),
-            None => Err(self.fault(format!("file truncated: no {tag}"))),
-        }
-    }
-}
-
-fn section<'a>(bytes: &'a [u8], name: &'static str, from: usize) -> Result<Cursor<'a>, Fault> {
-    let at = find_line(bytes, format!("${name}").as_bytes(), from)
-        .ok_or((format!("${name}"), format!("no ${name} section")))?;
-    let mut c = Cursor {
-        b: bytes,
-        pos: at,
-        section: name,
-    };
-    c.next_line();
-    Ok(c)
-}
+use std::hash::BuildHasherDefault;
 
 pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
-    let mut fmt = section(bytes, "MeshFormat", 0)?;
-    fmt.section = "$MeshFormat";
+    let mut fmt = Cursor::section(bytes, "MeshFormat", 0, false)?;
     let _version = fmt.token();
     let _file_type = fmt.token();
     let size: usize = fmt.parse("data size")?;
@@ -114,8 +27,7 @@ pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
         }
     }
     let mut d = GmshData::default();
-    let mut c = section(bytes, "Nodes", fmt.pos)?;
-    c.section = "$Nodes";
+    let mut c = Cursor::section(bytes, "Nodes", fmt.pos, false)?;
     let n: usize = c.parse("the number of nodes")?;
     d.node_tags.reserve(n.min(bytes.len()));
     d.coords.reserve(n.min(bytes.len()));
@@ -136,8 +48,7 @@ pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
     }
     c.expect("$EndNodes", &format!("{n} nodes"))?;
 
-    let mut c = section(bytes, "Elements", c.pos)?;
-    c.section = "$Elements";
+    let mut c = Cursor::section(bytes, "Elements", c.pos, false)?;
     let n: usize = c.parse("the number of elements")?;
     let mut seen: HashMap<(i32, [u64; 4]), u32, BuildHasherDefault<FastHash>> =
         HashMap::with_capacity_and_hasher(n.min(bytes.len()), Default::default());
@@ -242,33 +153,4 @@ fn push_node(c: &mut Cursor, d: &mut GmshData, tag: i64, xyz: [f64; 3]) -> Resul
     d.node_tags.push(tag as u64);
     d.coords.push(xyz);
     Ok(())
-}
-
-/// A multiply-rotate hash for the element keys: several times faster than
-/// SipHash, and these keys come from a file, not from an attacker.
-#[derive(Default)]
-struct FastHash(u64);
-
-impl Hasher for FastHash {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(b as u64);
-        }
-    }
-    #[inline]
-    fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
-    }
-    fn write_u32(&mut self, x: u32) {
-        self.write_u64(x as u64);
-    }
-    fn write_i32(&mut self, x: i32) {
-        self.write_u64(x as u32 as u64);
-    }
-    fn write_usize(&mut self, x: usize) {
-        self.write_u64(x as u64);
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
 }

@@ -26,6 +26,8 @@ pub struct MeshReport {
     pub min_angle_deg: f64,
     pub max_angle_deg: f64,
     pub notes: Vec<String>,
+    /// Things that may spoil a run (also printed by `mpm run`).
+    pub warnings: Vec<String>,
     /// Problems that would stop or spoil a run.
     pub problems: Vec<String>,
     pub fit: bool,
@@ -108,6 +110,7 @@ impl MeshReport {
             min_angle_deg: amin,
             max_angle_deg: amax,
             notes: mesh.notes.clone(),
+            warnings: mesh.warnings.clone(),
             fit: problems.is_empty(),
             problems,
         }
@@ -139,6 +142,9 @@ impl MeshReport {
         }
         for n in &self.notes {
             s.push_str(&format!("note: {n}\n"));
+        }
+        for w in &self.warnings {
+            s.push_str(&format!("warning: {w}\n"));
         }
         for p in &self.problems {
             s.push_str(&format!("problem: {p}\n"));
