@@ -6,7 +6,6 @@
 use super::{CellKind, CellSet, EdgeSet, Mesh, NONE, NodeSet, RawMesh};
 use crate::error::InputError;
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
 use std::path::Path;
 
 /// What both readers produce: Gmsh's view of the file, tags and all.
@@ -277,6 +276,67 @@ fn polygon_key(nodes: &[u32]) -> [u32; 4] {
     key
 }
 
+/// The same cell given twice is one cell in several groups: MSH 2.2 repeats
+/// an element for each physical group it is in, and Gmsh re-saving such a
+/// file as 4.1 keeps the copies. Copies are found among the cells that share
+/// their smallest node (a bucket sort, no hashing: cells of one node are
+/// few); each element then points at the first copy. Returns the cells left
+/// and how many were merged.
+#[allow(clippy::type_complexity)]
+fn merge_repeated_cells(
+    cells: Vec<(CellKind, u64, [u32; 4])>,
+    cell_of: &mut [u32],
+    n_nodes: usize,
+) -> (Vec<(CellKind, u64, [u32; 4])>, usize) {
+    let keys: Vec<[u32; 4]> = cells
+        .iter()
+        .map(|(k, _, conn)| polygon_key(&conn[..k.nodes()]))
+        .collect();
+    let mut start = vec![0u32; n_nodes + 1];
+    for k in &keys {
+        start[k[0] as usize + 1] += 1;
+    }
+    for i in 0..n_nodes {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut bucket = vec![0u32; cells.len()];
+    for (c, k) in keys.iter().enumerate() {
+        bucket[fill[k[0] as usize] as usize] = c as u32;
+        fill[k[0] as usize] += 1;
+    }
+    // each cell's first copy, in file order within a bucket
+    let mut first: Vec<u32> = (0..cells.len() as u32).collect();
+    let mut merged = 0;
+    for n in 0..n_nodes {
+        let b = &bucket[start[n] as usize..start[n + 1] as usize];
+        for (x, &i) in b.iter().enumerate() {
+            if let Some(&j) = b[..x]
+                .iter()
+                .find(|&&j| keys[j as usize] == keys[i as usize])
+            {
+                first[i as usize] = first[j as usize];
+                merged += 1;
+            }
+        }
+    }
+    if merged == 0 {
+        return (cells, 0);
+    }
+    let mut new_index = vec![NONE; cells.len()];
+    let mut kept = Vec::with_capacity(cells.len() - merged);
+    for (c, cell) in cells.into_iter().enumerate() {
+        if first[c] == c as u32 {
+            new_index[c] = kept.len() as u32;
+            kept.push(cell);
+        }
+    }
+    for c in cell_of.iter_mut().filter(|c| **c != NONE) {
+        *c = new_index[first[*c as usize] as usize];
+    }
+    (kept, merged)
+}
+
 /// Turn Gmsh's elements and groups into cells, edge sets and node sets.
 fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
     let elements = |w: String| ("$Elements".to_string(), w);
@@ -285,9 +345,6 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
     let mut cell_of = vec![NONE; n_el];
     let mut cells = Vec::new();
     let mut used = vec![false; d.node_tags.len()];
-    let mut seen: HashMap<[u32; 4], u32, BuildHasherDefault<FastHash>> =
-        HashMap::with_capacity_and_hasher(n_el, Default::default());
-    let mut merged = 0usize;
     // Wrong cells first: a second-order mesh is a fault of its cells, not its lines.
     for (e, &t) in d.etype.iter().enumerate() {
         if matches!(element_info(t), Some((_, 2 | 3, _))) && t != 2 && t != 3 {
@@ -329,18 +386,8 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
                 } else {
                     CellKind::Quad4
                 };
-                // The same cell twice (one cell in two physical groups, as
-                // Gmsh writes a 2.2 file re-saved as 4.1) is one cell.
-                let next = cells.len() as u32;
-                let c = *seen
-                    .entry(polygon_key(&conn[..kind.nodes()]))
-                    .or_insert(next);
-                if c == next {
-                    cells.push((kind, tag, conn));
-                } else {
-                    merged += 1;
-                }
-                cell_of[e] = c;
+                cell_of[e] = cells.len() as u32;
+                cells.push((kind, tag, conn));
             }
             (1, 1) | (0, _) => {}
             (1, _) => {
@@ -351,6 +398,7 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
             _ => unreachable!("other 2D and 3D types were refused above"),
         }
     }
+    let (cells, merged) = merge_repeated_cells(cells, &mut cell_of, d.node_tags.len());
     // A 2D mesh has one z.
     let (mut zmin, mut zmax) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut extent = 0.0f64;
@@ -380,7 +428,7 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
     };
     if merged > 0 {
         raw.notes.push(format!(
-            "{merged} elements repeat the nodes of another and were read as one cell in several groups (as Gmsh writes a re-saved 2.2 file)"
+            "{merged} elements repeat another's nodes: read as one cell in several groups (MSH 2.2 lists such a cell once per group)"
         ));
     }
     if d.groups.is_empty() && !d.names.is_empty() {
@@ -440,33 +488,4 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
         }
     }
     Ok(raw)
-}
-
-/// A multiply-rotate hash for the element keys: several times faster than
-/// SipHash, and these keys come from a file, not from an attacker.
-#[derive(Default)]
-pub(super) struct FastHash(u64);
-
-impl Hasher for FastHash {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(b as u64);
-        }
-    }
-    #[inline]
-    fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
-    }
-    fn write_u32(&mut self, x: u32) {
-        self.write_u64(x as u64);
-    }
-    fn write_i32(&mut self, x: i32) {
-        self.write_u64(x as u32 as u64);
-    }
-    fn write_usize(&mut self, x: usize) {
-        self.write_u64(x as u64);
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
 }

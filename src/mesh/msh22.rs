@@ -1,13 +1,10 @@
 //! Our own MSH 2.2 reader, ASCII and binary.
 //!
 //! In 2.2 an element in several physical groups is written once per group,
-//! under a new tag each time; copies (same type, same nodes) are merged into
-//! one element, which keeps the first tag.
+//! under a new tag each time; [`super::gmsh`] merges the copies of a cell.
 
 use super::cursor::{Cursor, Fault};
-use super::gmsh::{FastHash, GmshData, element_info};
-use std::collections::HashMap;
-use std::hash::BuildHasherDefault;
+use super::gmsh::{GmshData, element_info};
 
 pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
     let mut fmt = Cursor::section(bytes, "MeshFormat", 0, false)?;
@@ -50,16 +47,14 @@ pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
 
     let mut c = Cursor::section(bytes, "Elements", c.pos, false)?;
     let n: usize = c.parse("the number of elements")?;
-    let mut seen: HashMap<(i32, [u64; 4]), u32, BuildHasherDefault<FastHash>> =
-        HashMap::with_capacity_and_hasher(n.min(bytes.len()), Default::default());
     let mut nodes = Vec::with_capacity(32);
     let mut tags = Vec::with_capacity(8);
-    let mut add = |d: &mut GmshData,
-                   c: &Cursor,
-                   etype: i32,
-                   tag: i64,
-                   tags: &[i64],
-                   nodes: &[u64]|
+    let add = |d: &mut GmshData,
+               c: &Cursor,
+               etype: i32,
+               tag: i64,
+               tags: &[i64],
+               nodes: &[u64]|
      -> Result<(), Fault> {
         if tag <= 0 {
             return Err(c.fault(format!("bad element tag {tag}")));
@@ -71,20 +66,9 @@ pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
         }
         let (_, dim, _) = element_info(etype)
             .ok_or_else(|| c.fault(format!("element {tag}: unknown Gmsh element type {etype}")))?;
-        let e = if nodes.len() <= 4 {
-            let mut key = [0u64; 4];
-            key[..nodes.len()].copy_from_slice(nodes);
-            *seen
-                .entry((etype, key))
-                .or_insert_with(|| d.push_element(etype, tag as u64, nodes))
-        } else {
-            d.push_element(etype, tag as u64, nodes)
-        };
+        let e = d.push_element(etype, tag as u64, nodes);
         if let Some(&phys) = tags.first().filter(|&&p| p != 0) {
-            let g = d.groups.entry((dim, phys as i32)).or_default();
-            if g.last() != Some(&e) {
-                g.push(e);
-            }
+            d.groups.entry((dim, phys as i32)).or_default().push(e);
         }
         Ok(())
     };
