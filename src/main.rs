@@ -98,7 +98,7 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Placement::Uniform)]
         placement: Placement,
         /// Density for the particle masses, kg/m3.
-        #[arg(long, default_value_t = 1800.0)]
+        #[arg(long, default_value_t = 1800.0, allow_negative_numbers = true)]
         density: f64,
         /// Write the particles to this .vtu file.
         #[arg(short, long)]

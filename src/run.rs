@@ -114,12 +114,13 @@ pub struct RunOptions {
 /// Errors of a run: bad input (before anything ran) or output trouble.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    #[error("{0}")]
+    #[error(transparent)]
     Input(#[from] InputError),
-    #[error("{path}: {source}")]
+    /// Said once: the io error is part of the message, not a source to chain.
+    #[error("{path}: {error}")]
     Output {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 
@@ -297,7 +298,7 @@ fn go<M: Material, const K: usize>(
 ) -> Result<Summary, RunError> {
     let out_err = |path: &Path| {
         let path = path.to_path_buf();
-        move |source| RunError::Output { path, source }
+        move |error| RunError::Output { path, error }
     };
     let cohesion = case.materials.iter().find_map(|m| m.cohesion);
     let cell_type = match mesh.uniform_kind() {

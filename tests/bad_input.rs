@@ -1,6 +1,6 @@
 //! The bad-input catalogue, as a user meets it on the command line: every
 //! kind of bad mesh, bad case, missing file and unwritable folder gets exit
-//! code 1 and one line naming the file, the place and the fault.
+//! code 1 and one line naming the file, the place and the fault, said once.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -20,7 +20,8 @@ fn tmp() -> PathBuf {
     d
 }
 
-/// Run mpm; it must fail with exit code 1 and one line holding every `want`.
+/// Run mpm; it must fail with exit code 1 and one line holding every `want`
+/// exactly once (a message said twice repeats its file name).
 fn refused(args: &[&str], want: &[&str]) {
     let out = Command::new(env!("CARGO_BIN_EXE_mpm"))
         .args(args)
@@ -36,7 +37,11 @@ fn refused(args: &[&str], want: &[&str]) {
     assert!(err.starts_with("error: "), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     for w in want {
-        assert!(err.contains(w), "mpm {args:?}: {w:?} not in {err}");
+        assert_eq!(
+            err.matches(w).count(),
+            1,
+            "mpm {args:?}: {w:?} not in {err} exactly once"
+        );
     }
 }
 
@@ -94,13 +99,16 @@ fn malformed_meshes() {
         (
             "version.msh",
             b"$MeshFormat\n4.0 0 8\n$EndMeshFormat\n".to_vec(),
-            vec!["4.0 is not supported"],
+            vec!["MSH 4.0 is not supported", "-save -format msh41"],
         ),
     ];
     for (name, body, want) in cases {
         let p = write(&d, name, &body);
         let mut w = want.clone();
-        w.push(name);
+        // the re-save command repeats the path
+        if name != "version.msh" {
+            w.push(name);
+        }
         refused(&["mesh", &p], &w);
     }
 }
@@ -131,12 +139,120 @@ fn meshes_mpm_cannot_compute_on() {
     );
     refused(
         &["mesh", &f("partitioned-41.msh")],
-        &["partitioned-41.msh", "partitioned"],
+        &["partitioned-41.msh", "partitioned meshes are not supported"],
     );
     refused(
         &["mesh", &f("partitioned-22.msh")],
-        &["partitioned-22.msh", "partitioned"],
+        &["partitioned-22.msh", "partitioned meshes are not supported"],
     );
+    // old formats are named, with the command that re-saves them (which
+    // repeats the path: not in `want`)
+    for (name, what) in [
+        ("msh1.msh", "MSH 1 is not supported"),
+        ("msh3.msh", "MSH 3 is not supported"),
+        ("msh40.msh", "MSH 4.0 is not supported"),
+    ] {
+        refused(
+            &["mesh", &f(name)],
+            &[what, "-save -format msh41 -o new.msh"],
+        );
+    }
+}
+
+/// Bad meshes reached through a case file are said once too.
+#[test]
+fn bad_meshes_named_by_a_case() {
+    let d = tmp();
+    let empty = write(&d, "empty.msh", b"");
+    let garbage = write(&d, "garbage.msh", b"solid cube\n");
+    let dir = d.join("dir.msh");
+    std::fs::create_dir_all(&dir).unwrap();
+    let missing = d.join("none.msh");
+    let out = d.join("o");
+    let out = out.to_str().unwrap();
+    for (mesh, what) in [
+        (empty.as_str(), "empty file"),
+        (garbage.as_str(), "no $MeshFormat"),
+        (dir.to_str().unwrap(), "cannot read"),
+        (missing.to_str().unwrap(), "cannot read"),
+    ] {
+        let file = Path::new(mesh).file_name().unwrap().to_str().unwrap();
+        refused(
+            &[
+                "run",
+                "-q",
+                "--set",
+                &format!("mesh.file={mesh}"),
+                "--out",
+                out,
+            ],
+            &[file, what],
+        );
+    }
+    refused(
+        &[
+            "run",
+            "-q",
+            "--set",
+            "materials.0.group=footing",
+            "--out",
+            out,
+        ],
+        &[
+            "materials[0].group",
+            "no 2D group \"footing\"",
+            "footing (1D)",
+        ],
+    );
+    refused(
+        &["run", "-q", "--set", "mesh.block.h=0", "--out", out],
+        &["mesh.block", "h = 0 must be positive"],
+    );
+    refused(
+        &["run", "-q", "--set", "mesh.block.h=-0.5", "--out", out],
+        &["mesh.block", "h = -0.5 must be positive"],
+    );
+}
+
+#[test]
+fn overrides_index_arrays_of_tables() {
+    refused(
+        &["run", "--set", "materials.3.cohesion=50e3"],
+        &[
+            "--set materials.3.cohesion",
+            "materials has 1 entry: there is no index 3",
+        ],
+    );
+    refused(
+        &["run", "--set", "materials.cohesion=50e3"],
+        &["materials is an array: give an index, as materials.0.cohesion"],
+    );
+    refused(
+        &["run", "--set", "solver.evs.x=1"],
+        &["solver.evs is a value, not a table"],
+    );
+    // an index that exists works, and lands where it says
+    let out = Command::new(env!("CARGO_BIN_EXE_mpm"))
+        .args([
+            "run",
+            "--print-case",
+            "--set",
+            "materials.0.cohesion=50e3",
+            "--set",
+            "fixities.1.y=true",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let case: toml::Table = toml::from_str(&String::from_utf8_lossy(&out.stdout)).unwrap();
+    assert_eq!(case["materials"][0]["cohesion"].as_float(), Some(50e3));
+    assert_eq!(case["fixities"][1]["group"].as_str(), Some("far"));
+    assert_eq!(case["fixities"][1]["y"].as_bool(), Some(true));
+    assert_eq!(case["fixities"][0]["y"].as_bool(), Some(false));
 }
 
 #[test]
@@ -182,7 +298,7 @@ fn bad_case_files() {
         (
             "field.toml",
             base.replace("grid = true", "grid = true\nfields = [\"stres\"]"),
-            vec!["output.fields", "stres"],
+            vec!["output.fields", "unknown field \"stres\""],
         ),
         (
             "mesh.toml",
@@ -212,7 +328,11 @@ fn bad_case_files() {
         (
             "ppc.toml",
             base.replace("per_cell = 4", "per_cell = 7"),
-            vec!["particles.per_cell", "7 particles per cell", "supported"],
+            vec![
+                "particles.per_cell",
+                "7 particles per cell is not supported",
+                "supported: uniform",
+            ],
         ),
     ];
     for (name, text, want) in cases {
@@ -279,7 +399,28 @@ fn missing_files_and_unwritable_folders() {
     let file = write(&d, "a-file", b"");
     refused(
         &["run", "-q", "--out", &format!("{file}/out")],
-        &["a-file/out"],
+        &["a-file/out", "cannot create the output folder"],
+    );
+    refused(
+        &["run", "-q", "--out", &file],
+        &["a-file", "cannot create the output folder", "File exists"],
+    );
+    refused(
+        &["run", "-q", "--out", "/dev/null/x"],
+        &["/dev/null/x", "cannot create the output folder"],
+    );
+    refused(
+        &["run", "-q", "--out", "/proc"],
+        &["/proc", "cannot write in the output folder"],
+    );
+    refused(
+        &[
+            "seed",
+            root().join("meshes/footing-quad-1.0.msh").to_str().unwrap(),
+            "--density",
+            "-5",
+        ],
+        &["--density -5: must be a positive number"],
     );
     let mesh = root().join("meshes/footing-quad-1.0.msh");
     refused(

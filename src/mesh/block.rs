@@ -66,6 +66,19 @@ impl Block {
     /// any), `symmetry` (x = 0), `far` (x = W), `bottom` (y = 0), `footing`
     /// (surface, x <= b), `surface` (surface, x >= b).
     pub fn mesh(&self) -> Result<Mesh, String> {
+        for (key, v) in [
+            ("h", self.h),
+            ("width", self.width),
+            ("height", self.height),
+            ("footing", self.footing),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(format!("{key} = {v} must be positive"));
+            }
+        }
+        if !(self.air >= 0.0 && self.air.is_finite()) {
+            return Err(format!("air = {} must be zero or positive", self.air));
+        }
         let nx = divisions(self.width, self.h, "width")?;
         let ns = divisions(self.height, self.h, "height")?;
         let na = if self.air > 0.0 {

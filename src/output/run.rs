@@ -53,10 +53,14 @@ impl RunWriter {
         progress: bool,
         planned_steps: usize,
     ) -> io::Result<Self> {
-        std::fs::create_dir_all(dir)?;
+        let said = |what: &str| {
+            let what = what.to_string();
+            move |e: io::Error| io::Error::new(e.kind(), format!("{what}: {e}"))
+        };
+        std::fs::create_dir_all(dir).map_err(said("cannot create the output folder"))?;
         let probe = dir.join(".mpm-write-test");
-        std::fs::write(&probe, b"")?;
-        std::fs::remove_file(&probe)?;
+        std::fs::write(&probe, b"").map_err(said("cannot write in the output folder"))?;
+        std::fs::remove_file(&probe).map_err(said("cannot write in the output folder"))?;
         Ok(RunWriter {
             dir: dir.to_path_buf(),
             frames,
