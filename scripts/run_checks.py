@@ -2,7 +2,8 @@
 
 A short footing run on each cell type; every frame of particles.pvd and
 grid.pvd is read back through VTK's PVD reader and compared with what mpm
-reported in summary.json and load_displacement.csv.
+reported in summary.json and load_displacement.csv, and meshio must read
+every frame file as VTK does.
 """
 import csv
 import json
@@ -12,7 +13,7 @@ import numpy as np
 import pyvista as pv
 
 
-def check_all(mpm, check, tmp):
+def check_all(mpm, check, tmp, same_readers):
     # the quads run to collapse, so that particles cross cells and are
     # reordered in memory: frames must still list them in seed order
     for cells, h, load_max in (("quad", "0.5", "700e3"), ("tri", "1.0", "60e3")):
@@ -27,6 +28,9 @@ def check_all(mpm, check, tmp):
         check(len(times) >= 2, f"{out}: particle frames {times}")
         if cells == "quad":
             check(summary["particle_reorders"] > 0, f"{out}: particles reordered {summary['particle_reorders']} times")
+        for f in sorted(os.listdir(out)):
+            if f.endswith(".vtu"):
+                same_readers(os.path.join(out, f))
         mass0 = None
         first = None
         for t in times:
@@ -36,9 +40,14 @@ def check_all(mpm, check, tmp):
             mass = np.asarray(p.point_data["mass"])
             mass0 = mass if mass0 is None else mass0
             check(np.array_equal(mass, mass0), f"{out} t={t}: particle masses unchanged")
-            for name in ("displacement", "velocity", "stress_xx", "stress_yy", "stress_xy", "stress_zz",
-                         "strain_xx", "eps_p", "mean_stress", "deviatoric_stress", "volume", "cell", "material"):
+            for name in ("displacement", "velocity", "stress", "strain", "eps_p", "mean_stress",
+                         "deviatoric_stress", "volume", "cell", "material"):
                 check(name in p.point_data and np.all(np.isfinite(p.point_data[name])), f"{out} t={t}: field {name}")
+            s = np.asarray(p.point_data["stress"])
+            check(s.shape[1] == 6 and np.all(s[:, 4:] == 0.0), f"{out} t={t}: stress XX YY ZZ XY YZ XZ, no out-of-plane shear")
+            check(np.abs(s[:, :3].mean(axis=1) - np.asarray(p.point_data["mean_stress"])).max() <= 1e-9 * np.abs(s).max(),
+                  f"{out} t={t}: mean_stress is the tensor's mean")
+            check(p.field_data["material:soil"][0] == 0, f"{out} t={t}: material 0 is named soil")
             # within the pressure stage, a particle's motion between frames is
             # its displacement's change: the same index is the same particle
             if t > 0:
@@ -59,6 +68,17 @@ def check_all(mpm, check, tmp):
         check(abs(gm.sum() - mass.sum()) <= 1e-9 * mass.sum(), f"{out}: nodal mass {gm.sum()} = particle mass {mass.sum()}")
         active = np.asarray(grid.point_data["active"])
         check(np.all(gm[active == 0] == 0.0), f"{out}: inactive nodes carry no mass")
+        # the grid's fixities are the boundary groups the case fixes
+        x = np.asarray(grid.points)
+        fx, fy = np.asarray(grid.point_data["fixed_x"]), np.asarray(grid.point_data["fixed_y"])
+        left, right, bottom = x[:, 0] == 0.0, x[:, 0] == x[:, 0].max(), x[:, 1] == 0.0
+        check(np.array_equal(fx == 1, left | right | bottom) and np.array_equal(fy == 1, bottom),
+              f"{out}: fixed_x on the sides and the bottom, fixed_y on the bottom")
+        gu = np.asarray(grid.point_data["displacement"])
+        check(gu.shape[1] == 3 and np.all(gu[fy == 1, 1] == 0.0) and np.all(gu[fx == 1, 0] == 0.0),
+              f"{out}: no nodal displacement where fixed")
+        check(grid.field_data["group:soil"][0] == 0 and grid.field_data["group:air"][0] == 1,
+              f"{out}: grid groups named")
         print(f"ok run {cells}: {len(times)} frames, {summary['particles']} particles, q_u/c {summary['qu_over_c']}")
 
 

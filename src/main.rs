@@ -297,6 +297,8 @@ fn run(cli: Cli) -> Result<()> {
                 })
                 .collect();
             let material: Vec<u16> = groups.iter().map(|&g| g.max(0) as u16).collect();
+            // each 2D group is a material of its own
+            let names: Vec<&str> = mesh.cell_sets.iter().map(|s| s.name.as_str()).collect();
             let t = Instant::now();
             let p = seed::seed(&mesh, placement, ppc, &rho, &material)
                 .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
@@ -313,7 +315,7 @@ fn run(cli: Cli) -> Result<()> {
             );
             if let Some(out) = output {
                 let t = Instant::now();
-                mpm::vtk::write_vtu(&out, &mpm::output::seeded_grid(&p))
+                mpm::vtk::write_vtu(&out, &mpm::output::seeded_grid(&p, &names))
                     .with_context(|| format!("{}: cannot write", out.display()))?;
                 let s = t.elapsed().as_secs_f64();
                 let mb = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0) as f64 / 1e6;

@@ -326,6 +326,7 @@ fn go<M: Material, const K: usize>(
         particles: case.output.particles,
         grid: case.output.grid,
         fields: case.output.fields.clone(),
+        materials: case.materials.iter().map(|m| m.group.clone()).collect(),
     };
     let mut writer = RunWriter::new(
         &opts.out,

@@ -102,35 +102,36 @@ pub struct Array<'a> {
     pub name: Cow<'a, str>,
     pub components: usize,
     pub values: Values<'a>,
+    /// Names ParaView shows for the components (`ComponentName0`, ...).
+    pub component_names: &'static [&'static str],
 }
 
+/// VTK's order of a symmetric tensor's six components, which ParaView's
+/// tensor filters (eigenvalues, glyphs) expect.
+pub const SYMMETRIC_TENSOR: &[&str] = &["XX", "YY", "ZZ", "XY", "YZ", "XZ"];
+
 impl<'a> Array<'a> {
+    /// Name the components, as ParaView shows them.
+    pub fn named(mut self, names: &'static [&'static str]) -> Self {
+        debug_assert_eq!(names.len(), self.components);
+        self.component_names = names;
+        self
+    }
     pub fn scalars_f64(name: impl Into<Cow<'a, str>>, v: &'a [f64]) -> Self {
-        Array {
-            name: name.into(),
-            components: 1,
-            values: Values::F64(Cow::Borrowed(v)),
-        }
+        Array::new(name, 1, Values::F64(Cow::Borrowed(v)))
     }
     pub fn vectors_f64<const N: usize>(name: impl Into<Cow<'a, str>>, v: &'a [[f64; N]]) -> Self {
-        Array {
-            name: name.into(),
-            components: N,
-            values: Values::F64(Cow::Borrowed(v.as_flattened())),
-        }
+        Array::new(name, N, Values::F64(Cow::Borrowed(v.as_flattened())))
     }
     pub fn owned_f64(name: impl Into<Cow<'a, str>>, components: usize, v: Vec<f64>) -> Self {
-        Array {
-            name: name.into(),
-            components,
-            values: Values::F64(Cow::Owned(v)),
-        }
+        Array::new(name, components, Values::F64(Cow::Owned(v)))
     }
     pub fn new(name: impl Into<Cow<'a, str>>, components: usize, values: Values<'a>) -> Self {
         Array {
             name: name.into(),
             components,
             values,
+            component_names: &[],
         }
     }
 }
@@ -144,6 +145,8 @@ pub struct Grid<'a> {
     pub types: Values<'a>,
     pub point_data: Vec<Array<'a>>,
     pub cell_data: Vec<Array<'a>>,
+    /// Arrays of the whole dataset, any number of tuples (names of ids).
+    pub field_data: Vec<Array<'a>>,
     /// Written as the `TimeValue` field, which ParaView shows as the time.
     pub time: Option<f64>,
 }
@@ -167,9 +170,27 @@ impl<'a> Grid<'a> {
             types: Values::U8Fill { n, value: 1 },
             point_data: Vec::new(),
             cell_data: Vec::new(),
+            field_data: Vec::new(),
             time: None,
         }
     }
+}
+
+/// Field data naming each id of an integer array: one single-value Int32
+/// array `<prefix>:<name>` holding the id. A string array would say it
+/// more directly, but meshio cannot read VTK's String arrays at all.
+pub fn id_names<'a>(prefix: &str, names: &[&str]) -> Vec<Array<'a>> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(id, name)| {
+            Array::new(
+                format!("{prefix}:{name}"),
+                1,
+                Values::I32(Cow::Owned(vec![id as i32])),
+            )
+        })
+        .collect()
 }
 
 /// 2D points as VTK's 3-component points, z = 0.
@@ -185,17 +206,24 @@ fn n_tuples(a: &Array) -> usize {
     a.values.len() / a.components.max(1)
 }
 
-fn header_line(out: &mut String, a: &Array, offset: &mut usize) {
+/// The DataArray element of `a`, which sits at `offset` in the appended data.
+fn header_line(out: &mut String, a: &Array, tuples_attr: bool, offset: usize) {
     use std::fmt::Write as _;
-    let _ = writeln!(
+    let count = if tuples_attr {
+        format!("NumberOfTuples=\"{}\"", n_tuples(a))
+    } else {
+        format!("NumberOfComponents=\"{}\"", a.components)
+    };
+    let _ = write!(
         out,
-        "        <DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"appended\" offset=\"{}\"/>",
+        "        <DataArray type=\"{}\" Name=\"{}\" {count}",
         a.values.vtk_type(),
         xml_escape(&a.name),
-        a.components,
-        *offset
     );
-    *offset += 8 + a.values.byte_len();
+    for (i, c) in a.component_names.iter().enumerate() {
+        let _ = write!(out, " ComponentName{i}=\"{}\"", xml_escape(c));
+    }
+    let _ = writeln!(out, " format=\"appended\" offset=\"{offset}\"/>");
 }
 
 fn xml_escape(s: &str) -> Cow<'_, str> {
@@ -212,74 +240,76 @@ fn xml_escape(s: &str) -> Cow<'_, str> {
 }
 
 /// Write `grid` to `path` as a `.vtu` file, atomically.
+///
+/// The appended data holds the arrays in the reverse of their order in the
+/// XML. meshio (5.3) re-encodes raw appended data by looking each array up
+/// by its offset and rewriting that offset in place; when a rewritten
+/// offset equals an array's raw offset further on, its next lookup finds
+/// the rewritten array first and swaps the two (`stress_xx` read as
+/// `stress_xy`). In reverse order every array still to be looked up comes
+/// before all rewritten ones in the XML, so each lookup finds its own.
 pub fn write_vtu(path: &Path, grid: &Grid) -> io::Result<()> {
     let n_points = n_tuples(&grid.points);
     let n_cells = grid.types.len();
-    for a in &grid.point_data {
-        if n_tuples(a) != n_points {
-            return Err(io::Error::other(format!(
-                "point array {} has {} tuples for {n_points} points",
-                a.name,
-                n_tuples(a)
-            )));
-        }
-    }
-    for a in &grid.cell_data {
-        if n_tuples(a) != n_cells {
-            return Err(io::Error::other(format!(
-                "cell array {} has {} tuples for {n_cells} cells",
-                a.name,
-                n_tuples(a)
-            )));
+    for (what, arrays, n) in [
+        ("point", &grid.point_data, n_points),
+        ("cell", &grid.cell_data, n_cells),
+    ] {
+        for a in arrays {
+            if n_tuples(a) != n {
+                return Err(io::Error::other(format!(
+                    "{what} array {} has {} tuples for {n} {what}s",
+                    a.name,
+                    n_tuples(a)
+                )));
+            }
         }
     }
     let time = grid.time.map(|t| Array::owned_f64("TimeValue", 1, vec![t]));
-    let mut xml = String::with_capacity(4096);
-    xml.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n");
-    let mut offset = 0usize;
-    let mut order: Vec<&Array> = Vec::new();
-    let mut conn_arrays = [
+    let field: Vec<&Array> = time.iter().chain(&grid.field_data).collect();
+    let cells = [
         Array::new("connectivity", 1, clone_ref(&grid.connectivity)),
         Array::new("offsets", 1, clone_ref(&grid.offsets)),
         Array::new("types", 1, clone_ref(&grid.types)),
     ];
-    if let Some(t) = &time {
-        xml.push_str("    <FieldData>\n");
-        header_line(&mut xml, t, &mut offset);
-        xml = xml.replace(
-            "NumberOfComponents=\"1\" format",
-            "NumberOfTuples=\"1\" format",
-        );
-        xml.push_str("    </FieldData>\n");
-        order.push(t);
+    let sections: [(&str, &str, Vec<&Array>); 5] = [
+        ("    ", "FieldData", field),
+        ("      ", "PointData", grid.point_data.iter().collect()),
+        ("      ", "CellData", grid.cell_data.iter().collect()),
+        ("      ", "Points", vec![&grid.points]),
+        ("      ", "Cells", cells.iter().collect()),
+    ];
+    // Every array in XML order; offsets in appended order, its reverse.
+    let doc: Vec<&Array> = sections.iter().flat_map(|s| s.2.iter().copied()).collect();
+    let mut offsets = vec![0usize; doc.len()];
+    let mut at = 0usize;
+    for (i, a) in doc.iter().enumerate().rev() {
+        offsets[i] = at;
+        at += 8 + a.values.byte_len();
     }
-    xml.push_str(&format!(
-        "    <Piece NumberOfPoints=\"{n_points}\" NumberOfCells=\"{n_cells}\">\n"
-    ));
-    xml.push_str("      <PointData>\n");
-    for a in &grid.point_data {
-        header_line(&mut xml, a, &mut offset);
-        order.push(a);
+    let mut xml = String::with_capacity(4096);
+    xml.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n");
+    let mut i = 0;
+    for (indent, name, arrays) in &sections {
+        if *name == "FieldData" && arrays.is_empty() {
+            continue;
+        }
+        if *name == "PointData" {
+            xml.push_str(&format!(
+                "    <Piece NumberOfPoints=\"{n_points}\" NumberOfCells=\"{n_cells}\">\n"
+            ));
+        }
+        xml.push_str(&format!("{indent}<{name}>\n"));
+        for a in arrays {
+            header_line(&mut xml, a, *name == "FieldData", offsets[i]);
+            i += 1;
+        }
+        xml.push_str(&format!("{indent}</{name}>\n"));
     }
-    xml.push_str("      </PointData>\n      <CellData>\n");
-    for a in &grid.cell_data {
-        header_line(&mut xml, a, &mut offset);
-        order.push(a);
-    }
-    xml.push_str("      </CellData>\n      <Points>\n");
-    header_line(&mut xml, &grid.points, &mut offset);
-    order.push(&grid.points);
-    xml.push_str("      </Points>\n      <Cells>\n");
-    for a in conn_arrays.iter_mut() {
-        header_line(&mut xml, a, &mut offset);
-    }
-    for a in conn_arrays.iter() {
-        order.push(a);
-    }
-    xml.push_str("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _");
+    xml.push_str("    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _");
     write_atomic(path, |w| {
         w.write_all(xml.as_bytes())?;
-        for a in &order {
+        for a in doc.iter().rev() {
             w.write_all(&(a.values.byte_len() as u64).to_le_bytes())?;
             a.values.write(w)?;
         }
@@ -371,43 +401,63 @@ impl Pvd {
 mod tests {
     use super::*;
 
+    /// (name, offset) of every DataArray, in XML order.
+    fn offsets(text: &str) -> Vec<(String, usize)> {
+        text.lines()
+            .filter(|l| l.contains("<DataArray"))
+            .map(|l| {
+                let attr = |k: &str| {
+                    let at = l.find(&format!("{k}=\"")).unwrap() + k.len() + 2;
+                    l[at..at + l[at..].find('"').unwrap()].to_string()
+                };
+                (attr("Name"), attr("offset").parse().unwrap())
+            })
+            .collect()
+    }
+
     #[test]
-    fn appended_offsets_and_sizes_are_consistent() {
-        let dir = std::env::temp_dir().join(format!("mpm-vtk-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+    fn appended_data_runs_in_reverse_xml_order_and_each_offset_finds_its_array() {
+        let dir = tempfile::tempdir().unwrap();
         let xy = [[0.0, 0.0], [1.0, 2.0], [3.0, 4.0]];
         let vol = [0.5, 0.25, 0.125];
         let mut g = Grid::points_as_vertices(&xy);
         g.point_data.push(Array::scalars_f64("volume", &vol));
+        g.point_data.push(
+            Array::owned_f64("stress", 6, (0..18).map(f64::from).collect()).named(SYMMETRIC_TENSOR),
+        );
+        g.field_data = id_names("group", &["soil", "air"]);
         g.time = Some(2.0);
-        let path = dir.join("p.vtu");
+        let path = dir.path().join("p.vtu");
         write_vtu(&path, &g).unwrap();
         let bytes = std::fs::read(&path).unwrap();
         let text = String::from_utf8_lossy(&bytes);
         assert!(text.contains("NumberOfPoints=\"3\" NumberOfCells=\"3\""));
-        // TimeValue 8+8, volume 8+24, points 8+72, connectivity 8+24, offsets 8+24, types 8+3
-        assert!(text.contains(
-            "Name=\"volume\" NumberOfComponents=\"1\" format=\"appended\" offset=\"16\""
-        ));
-        assert!(text.contains(
-            "Name=\"types\" NumberOfComponents=\"1\" format=\"appended\" offset=\"192\""
-        ));
+        assert!(text.contains("Name=\"group:air\" NumberOfTuples=\"1\""));
+        assert!(text.contains("ComponentName0=\"XX\" ComponentName1=\"YY\" ComponentName2=\"ZZ\" ComponentName3=\"XY\""));
+        let arrays = offsets(&text);
+        let names: Vec<&str> = arrays.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(
+            names,
+            ["TimeValue", "group:soil", "group:air", "volume", "stress", "Points", "connectivity", "offsets", "types"]
+        );
+        // the last array in the XML is first in the data, and so on back
+        assert_eq!(arrays.last().unwrap().1, 0);
+        assert!(arrays.windows(2).all(|w| w[0].1 > w[1].1), "{arrays:?}");
         let marker = b"encoding=\"raw\">\n   _";
-        let start = bytes
-            .windows(marker.len())
-            .position(|w| w == marker)
-            .unwrap()
-            + marker.len();
-        let vol_at = start + 16;
-        assert_eq!(
-            u64::from_le_bytes(bytes[vol_at..vol_at + 8].try_into().unwrap()),
-            24
-        );
-        assert_eq!(
-            f64::from_le_bytes(bytes[vol_at + 16..vol_at + 24].try_into().unwrap()),
-            0.25
-        );
-        assert!(!dir.join("p.vtu.tmp").exists());
-        std::fs::remove_dir_all(&dir).unwrap();
+        let start = bytes.windows(marker.len()).position(|w| w == marker).unwrap() + marker.len();
+        let block = |name: &str| {
+            let at = start + arrays.iter().find(|(n, _)| n == name).unwrap().1;
+            let len = u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()) as usize;
+            &bytes[at + 8..at + 8 + len]
+        };
+        let f64s = |b: &[u8]| -> Vec<f64> {
+            b.chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect()
+        };
+        assert_eq!(f64s(block("volume")), vol);
+        assert_eq!(f64s(block("TimeValue")), [2.0]);
+        assert_eq!(f64s(block("stress"))[17], 17.0);
+        assert_eq!(block("types"), [1, 1, 1]);
+        assert_eq!(block("group:air"), 1i32.to_le_bytes());
+        assert!(!dir.path().join("p.vtu.tmp").exists());
     }
 }

@@ -5,12 +5,13 @@ pub mod run;
 
 use crate::mesh::{Mesh, NONE};
 use crate::particles::Particles;
-use crate::vtk::{Array, Grid, Values, points_xy};
+use crate::vtk::{Array, Grid, Values, id_names, points_xy};
 use std::borrow::Cow;
 
 /// The mesh with its groups: cell data `group` (index of the first 2D group,
-/// -1 for none), `area` and `gmsh_tag`; point data `gmsh_tag` and one 0/1
-/// array per boundary group.
+/// -1 for none; field data `group:<name>` gives each index its name), `area`
+/// and `gmsh_tag`; point data `gmsh_tag` and one 0/1 array per boundary
+/// group.
 pub fn mesh_grid(mesh: &Mesh) -> Grid<'_> {
     let mut conn = Vec::with_capacity(4 * mesh.n_cells());
     let mut offsets = Vec::with_capacity(mesh.n_cells());
@@ -59,13 +60,23 @@ pub fn mesh_grid(mesh: &Mesh) -> Grid<'_> {
         types: Values::U8(Cow::Owned(types)),
         point_data,
         cell_data,
+        field_data: id_names(
+            "group",
+            &mesh
+                .cell_sets
+                .iter()
+                .map(|s| s.name.as_str())
+                .collect::<Vec<_>>(),
+        ),
         time: None,
     }
 }
 
-/// Freshly seeded particles: volume, mass, cell, material and natural coordinates.
-pub fn seeded_grid(p: &Particles) -> Grid<'_> {
+/// Freshly seeded particles: volume, mass, cell, material and natural
+/// coordinates; `materials` names each material id.
+pub fn seeded_grid<'a>(p: &'a Particles, materials: &[&str]) -> Grid<'a> {
     let mut g = Grid::points_as_vertices(&p.x);
+    g.field_data = id_names("material", materials);
     g.point_data = vec![
         Array::scalars_f64("volume", &p.volume),
         Array::scalars_f64("mass", &p.mass),

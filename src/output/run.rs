@@ -5,7 +5,7 @@
 
 use super::mesh_grid;
 use crate::solver::quasi_static::{Observer, StepRecord, View};
-use crate::vtk::{Array, Grid, Pvd, Values, write_atomic, write_vtu};
+use crate::vtk::{Array, Grid, Pvd, SYMMETRIC_TENSOR, Values, id_names, write_atomic, write_vtu};
 use std::borrow::Cow;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -23,6 +23,8 @@ pub struct Frames {
     pub grid: bool,
     /// Empty for all fields.
     pub fields: Vec<String>,
+    /// The name of each material id (its group), for the frames' field data.
+    pub materials: Vec<String>,
 }
 
 pub struct RunWriter {
@@ -129,26 +131,22 @@ impl RunWriter {
                 .push(Array::owned_f64("velocity", 3, vec3(&p.velocity)));
         }
         if self.wants("stress") {
-            for (k, name) in ["stress_xx", "stress_yy", "stress_xy", "stress_zz"]
+            // [xx, yy, xy, zz] to VTK's XX YY ZZ XY YZ XZ
+            let t = stress
                 .iter()
-                .enumerate()
-            {
-                g.point_data.push(Array::owned_f64(
-                    *name,
-                    1,
-                    stress.iter().map(|s| s[k]).collect(),
-                ));
-            }
+                .flat_map(|s| [s[0], s[1], s[3], s[2], 0.0, 0.0])
+                .collect();
+            g.point_data
+                .push(Array::owned_f64("stress", 6, t).named(SYMMETRIC_TENSOR));
         }
         if self.wants("strain") {
-            let strain = seed_ordered(&p.strain, &at);
-            for (k, name) in ["strain_xx", "strain_yy", "strain_xy"].iter().enumerate() {
-                g.point_data.push(Array::owned_f64(
-                    *name,
-                    1,
-                    strain.iter().map(|s| s[k]).collect(),
-                ));
-            }
+            // engineering shear gamma_xy to the tensor's xy = gamma_xy / 2
+            let t = seed_ordered(&p.strain, &at)
+                .iter()
+                .flat_map(|e| [e[0], e[1], 0.0, 0.5 * e[2], 0.0, 0.0])
+                .collect();
+            g.point_data
+                .push(Array::owned_f64("strain", 6, t).named(SYMMETRIC_TENSOR));
         }
         if self.wants("eps_p") {
             g.point_data
@@ -184,6 +182,8 @@ impl RunWriter {
             ));
         }
         if self.wants("material") {
+            let names: Vec<&str> = self.frames.materials.iter().map(String::as_str).collect();
+            g.field_data = id_names("material", &names);
             g.point_data.push(Array::new(
                 "material",
                 1,
@@ -258,7 +258,8 @@ pub fn deviatoric(s: &[f64; 4]) -> f64 {
     (1.5 * (dx * dx + dy * dy + dz * dz + 2.0 * s[2] * s[2])).sqrt()
 }
 
-/// The grid: nodal mass, velocity, out-of-balance force and the active flag.
+/// The grid: the mesh with its groups, nodal mass, displacement, velocity,
+/// out-of-balance force, the fixities and the active flag.
 fn grid_frame<'a>(v: &View<'a>, time: f64) -> Grid<'a> {
     let g = v.grid;
     let mut grid = mesh_grid(v.mesh);
@@ -275,16 +276,22 @@ fn grid_frame<'a>(v: &View<'a>, time: f64) -> Grid<'a> {
         .zip(&g.f_int)
         .map(|(e, i)| [e[0] - i[0], e[1] - i[1]])
         .collect();
+    let flag = |f: &dyn Fn(usize) -> bool| -> Values<'a> {
+        Values::U8(Cow::Owned((0..g.mass.len()).map(|n| f(n) as u8).collect()))
+    };
     grid.point_data.push(Array::scalars_f64("mass", &g.mass));
+    grid.point_data
+        .push(Array::owned_f64("displacement", 3, vec3(&g.u)));
     grid.point_data
         .push(Array::owned_f64("velocity", 3, vec3(&g.velocity)));
     grid.point_data
         .push(Array::owned_f64("force", 3, vec3(&force)));
-    grid.point_data.push(Array::new(
-        "active",
-        1,
-        Values::U8(Cow::Owned(g.is_active.iter().map(|&a| a as u8).collect())),
-    ));
+    grid.point_data
+        .push(Array::new("fixed_x", 1, flag(&|n| g.free[n][0] == 0.0)));
+    grid.point_data
+        .push(Array::new("fixed_y", 1, flag(&|n| g.free[n][1] == 0.0)));
+    grid.point_data
+        .push(Array::new("active", 1, flag(&|n| g.is_active[n])));
     grid
 }
 

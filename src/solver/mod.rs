@@ -58,6 +58,11 @@ pub struct Grid {
     pub velocity: Vec<[f64; 2]>,
     /// Displacement increment of the current step.
     pub du: Vec<[f64; 2]>,
+    /// Sum of the increments since the stage began: in small strain the
+    /// nodal displacement of FEM; in large deformation the grid stays put
+    /// while the soil moves through it, and the particles carry the
+    /// material's displacement.
+    pub u: Vec<[f64; 2]>,
     /// The last step's internal force, for adaptive damping (else empty).
     pub f_int_prev: Vec<[f64; 2]>,
     /// Per node and direction: 1.0 where free, 0.0 where fixed.
@@ -210,6 +215,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
             acc: vec![[0.0; 2]; n_nodes],
             velocity: vec![[0.0; 2]; n_nodes],
             du: vec![[0.0; 2]; n_nodes],
+            u: vec![[0.0; 2]; n_nodes],
             f_int_prev: if case.solver.adaptive_damping {
                 vec![[0.0; 2]; n_nodes]
             } else {
@@ -516,7 +522,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
 
     /// Start a new stage: displacements and external work from zero.
     pub fn reset_stage(&mut self) {
-        for u in &mut self.u {
+        for u in self.u.iter_mut().chain(&mut self.grid.u) {
             *u = [0.0; 2];
         }
         self.w_ext = 0.0;

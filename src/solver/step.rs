@@ -281,7 +281,11 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 }
             });
         }
-        let (vel, du) = (Shared::new(&mut g.velocity), Shared::new(&mut g.du));
+        let (vel, du, un) = (
+            Shared::new(&mut g.velocity),
+            Shared::new(&mut g.du),
+            Shared::new(&mut g.u),
+        );
         let (active, mass, mom, fe, free) = (&g.active, &g.mass, &g.momentum, &g.f_ext, &g.free);
         let [ek, work, too_fast] = sum_chunks(active.len(), &mut self.partials, |r| {
             let (mut ek, mut work, mut fast) = (0.0, 0.0, 0.0);
@@ -289,7 +293,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
                 let n = n as usize;
                 let m = mass[n];
                 // SAFETY: each active node is in one chunk.
-                let (vn, dn) = unsafe { (vel.get(n), du.get(n)) };
+                let (vn, dn, un) = unsafe { (vel.get(n), du.get(n), un.get(n)) };
                 for d in 0..2 {
                     let v = if m > 0.0 {
                         mom[n][d] / m * free[n][d]
@@ -298,6 +302,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
                     };
                     vn[d] = v;
                     dn[d] = dt * v;
+                    un[d] += dt * v;
                     ek += 0.5 * m * v * v;
                     work += fe[n][d] * dt * v;
                     if !(v.abs() < MAX_SPEED) {
