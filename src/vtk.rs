@@ -438,20 +438,36 @@ mod tests {
         let names: Vec<&str> = arrays.iter().map(|(n, _)| n.as_str()).collect();
         assert_eq!(
             names,
-            ["TimeValue", "group:soil", "group:air", "volume", "stress", "Points", "connectivity", "offsets", "types"]
+            [
+                "TimeValue",
+                "group:soil",
+                "group:air",
+                "volume",
+                "stress",
+                "Points",
+                "connectivity",
+                "offsets",
+                "types"
+            ]
         );
         // the last array in the XML is first in the data, and so on back
         assert_eq!(arrays.last().unwrap().1, 0);
         assert!(arrays.windows(2).all(|w| w[0].1 > w[1].1), "{arrays:?}");
         let marker = b"encoding=\"raw\">\n   _";
-        let start = bytes.windows(marker.len()).position(|w| w == marker).unwrap() + marker.len();
+        let start = bytes
+            .windows(marker.len())
+            .position(|w| w == marker)
+            .unwrap()
+            + marker.len();
         let block = |name: &str| {
             let at = start + arrays.iter().find(|(n, _)| n == name).unwrap().1;
             let len = u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()) as usize;
             &bytes[at + 8..at + 8 + len]
         };
         let f64s = |b: &[u8]| -> Vec<f64> {
-            b.chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect()
+            b.chunks(8)
+                .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+                .collect()
         };
         assert_eq!(f64s(block("volume")), vol);
         assert_eq!(f64s(block("TimeValue")), [2.0]);

@@ -340,3 +340,29 @@ fn sigterm_stops_a_run_with_its_output_and_an_honest_summary() {
     }
     assert!(rows.lines().count() >= 2, "{rows}");
 }
+
+#[test]
+fn suspicious_meshes_are_warned_about_once_by_every_command() {
+    let seam = root().join("tests/fixtures/seam-41.msh");
+    let seam = seam.to_str().unwrap();
+    for args in [vec!["mesh", seam], vec!["seed", seam, "--ppc", "1"]] {
+        let out = mpm(&args);
+        assert!(out.status.success(), "{args:?}");
+        let text = String::from_utf8_lossy(&out.stdout).to_string()
+            + &String::from_utf8_lossy(&out.stderr);
+        assert_eq!(
+            text.matches("not fragmented").count(),
+            1,
+            "{args:?}: {text}"
+        );
+    }
+    let saveall = root().join("tests/fixtures/saveall-22.msh");
+    let out = mpm(&["mesh", saveall.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        text.matches("warning: $PhysicalNames lists 5 groups")
+            .count(),
+        1,
+        "{text}"
+    );
+}
