@@ -1,10 +1,11 @@
-//! The one error type users see: the file, the place in it, and what is wrong.
+//! The one error type users see for bad input: the file, the place in it,
+//! and what is wrong.
 
-use std::fmt;
 use std::path::{Path, PathBuf};
 
 /// Bad input: printed on one line as `file: place: what`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: {}{}", file.display(), place.as_ref().map_or(String::new(), |p| format!("{p}: ")), what.replace('\n', " "))]
 pub struct InputError {
     pub file: PathBuf,
     /// Where in the file (a line, a section, a key, a Gmsh tag), if known.
@@ -29,16 +30,3 @@ impl InputError {
         }
     }
 }
-
-impl fmt::Display for InputError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: ", self.file.display())?;
-        if let Some(p) = &self.place {
-            write!(f, "{p}: ")?;
-        }
-        // Keep it to one line whatever the source message held.
-        write!(f, "{}", self.what.replace('\n', " "))
-    }
-}
-
-impl std::error::Error for InputError {}

@@ -1,12 +1,12 @@
 //! The `mpm` command line: a thin layer over the library.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::{Parser, Subcommand};
-use mpm::mesh::{Mesh, gmsh, report::MeshReport};
+use mpm::bench::BenchCase;
 use mpm::seed::{self, Placement};
-use std::path::{Path, PathBuf};
+use mpm::solver::StopReason;
+use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 #[derive(Parser)]
 #[command(
@@ -72,9 +72,9 @@ enum Command {
         /// Thread counts.
         #[arg(long, value_delimiter = ',', default_values_t = [1usize, 2])]
         threads: Vec<usize>,
-        /// Cases: column, footing-quad, footing-tri.
-        #[arg(long, value_delimiter = ',', default_values_t = ["column".to_string(), "footing-quad".to_string(), "footing-tri".to_string()])]
-        cases: Vec<String>,
+        /// Cases.
+        #[arg(long, value_enum, value_delimiter = ',', default_values_t = [BenchCase::Column, BenchCase::FootingQuad, BenchCase::FootingTri])]
+        cases: Vec<BenchCase>,
         /// Seconds of stepping per measurement.
         #[arg(long, default_value_t = 1.0)]
         seconds: f64,
@@ -114,8 +114,34 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            // a usage error on one line, as every other error
+            let text = e.render().to_string();
+            let line: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| {
+                    !l.is_empty()
+                        && !l.starts_with("For more information")
+                        && !l.starts_with("Usage:")
+                })
+                .collect();
+            let mut one = String::new();
+            for l in line {
+                if !one.is_empty() {
+                    one.push_str(if one.ends_with(':') { " " } else { "; " });
+                }
+                one.push_str(l);
+            }
+            eprintln!("{one}");
+            return ExitCode::from(2);
+        }
+    };
+    match run(cli) {
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
@@ -123,12 +149,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn read_mesh(file: &Path) -> Result<Mesh> {
-    let (mesh, _) = gmsh::read(file)?;
-    Ok(mesh)
-}
-
-fn run(cli: Cli) -> Result<()> {
+fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Run {
             case,
@@ -145,41 +166,42 @@ fn run(cli: Cli) -> Result<()> {
                 ),
             };
             if print_case {
-                print!("{}", c.to_toml());
-                return Ok(());
+                print!("{}", c.to_toml()?);
+                return Ok(ExitCode::SUCCESS);
             }
             let stem = case
                 .as_ref()
                 .and_then(|p| p.file_stem())
                 .map_or("default".into(), |s| s.to_string_lossy().to_string());
             let out = out.unwrap_or_else(|| PathBuf::from("out").join(stem));
-            let opts = mpm::run::RunOptions {
+            let opts = mpm::runner::RunOptions {
                 out: out.clone(),
                 progress: !quiet,
             };
             // Ctrl-C or SIGTERM: stop at the next check, write a last frame and
             // a summary saying so; a second signal ends the process at once.
             let _ = ctrlc::set_handler(|| {
-                if mpm::output::run::INTERRUPTED.swap(true, std::sync::atomic::Ordering::Relaxed) {
+                if mpm::runner::INTERRUPTED.swap(true, std::sync::atomic::Ordering::Relaxed) {
                     std::process::exit(130);
                 }
             });
-            let summary = mpm::run::run(&c, &case_path, &opts)?;
+            let summary = mpm::runner::run(&c, &case_path, &opts)?;
             print!("{}", summary.text());
             println!("output in {}", out.display());
-            if summary.stop == mpm::solver::quasi_static::Stop::Interrupted {
-                eprintln!(
-                    "interrupted: the output so far, a last frame and the summary are in {}",
-                    out.display()
-                );
-                std::process::exit(130);
-            }
-            if let mpm::solver::quasi_static::Stop::Error { message } = &summary.stop {
-                bail!(
+            match &summary.stop {
+                StopReason::Interrupted => {
+                    eprintln!(
+                        "interrupted: the output so far, a last frame and the summary are in {}",
+                        out.display()
+                    );
+                    return Ok(ExitCode::from(130));
+                }
+                StopReason::Error { message } => bail!(
                     "{}: {message} (output so far is in {})",
                     case_path.display(),
                     out.display()
-                );
+                ),
+                _ => {}
             }
         }
         Command::Plot {
@@ -188,15 +210,8 @@ fn run(cli: Cli) -> Result<()> {
             title,
             xmax,
         } => {
-            let curves = runs
-                .iter()
-                .map(|r| mpm::plot::read_curve(r))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(anyhow::Error::msg)?;
-            let out = output.unwrap_or_else(|| runs[0].join("load_displacement.png"));
-            mpm::plot::plot(&curves, &title, xmax, &out)
-                .with_context(|| format!("{}: cannot write", out.display()))?;
-            println!("wrote {}", out.display());
+            let png = output.unwrap_or_else(|| runs[0].join("load_displacement.png"));
+            print!("{}", mpm::commands::plot_runs(&runs, &png, &title, xmax)?);
         }
         Command::Bench {
             particles,
@@ -205,71 +220,9 @@ fn run(cli: Cli) -> Result<()> {
             seconds,
             repeat,
             empty,
-        } => {
-            for c in &cases {
-                if !["column", "footing-quad", "footing-tri"].contains(&c.as_str()) {
-                    bail!(
-                        "--cases: unknown case {c:?}; cases are column, footing-quad, footing-tri"
-                    );
-                }
-            }
-            println!(
-                "{:<34} {:>9} {:>7} {:>7} {:>14}   p2g  grid   g2p stress reloc",
-                "case", "particles", "threads", "steps", "particle-steps/s"
-            );
-            let mut runs: Vec<(String, usize, f64)> = Vec::new();
-            for c in &cases {
-                for &n in &particles {
-                    runs.push((c.clone(), n, 1.0));
-                    if let (Some(f), "column") = (empty, c.as_str()) {
-                        runs.push((c.clone(), n, f));
-                    }
-                }
-            }
-            for (c, n, f) in runs {
-                for &t in &threads {
-                    let r = mpm::bench::bench(&c, n, t, seconds, repeat.max(1), f);
-                    let s = r.shares.map(|x| format!("{:>5.0}%", 100.0 * x)).join("");
-                    println!(
-                        "{:<34} {:>9} {:>7} {:>7} {:>14.3e} {s}",
-                        r.case, r.particles, r.threads, r.steps, r.particle_steps_per_second
-                    );
-                }
-            }
-        }
+        } => mpm::bench::print_table(&cases, &particles, &threads, seconds, repeat, empty),
         Command::Mesh { file, json, output } => {
-            let t = Instant::now();
-            let (mesh, format) = gmsh::read(&file)?;
-            let read_s = t.elapsed().as_secs_f64();
-            let report = MeshReport::of(&mesh);
-            if json {
-                let mut v = serde_json::to_value(&report)?;
-                v["file"] = file.display().to_string().into();
-                v["format"] = serde_json::to_value(&format)?;
-                v["read_seconds"] = read_s.into();
-                println!("{}", serde_json::to_string_pretty(&v)?);
-            } else {
-                println!(
-                    "{}: MSH {} {}, read in {:.3} s",
-                    file.display(),
-                    format.version,
-                    if format.binary { "binary" } else { "ASCII" },
-                    read_s
-                );
-                print!("{}", report.text());
-            }
-            if let Some(out) = output {
-                let t = Instant::now();
-                mpm::vtk::write_vtu(&out, &mpm::output::mesh_grid(&mesh))
-                    .with_context(|| format!("{}: cannot write", out.display()))?;
-                if !json {
-                    println!(
-                        "wrote {} in {:.3} s",
-                        out.display(),
-                        t.elapsed().as_secs_f64()
-                    );
-                }
-            }
+            print!("{}", mpm::commands::mesh(&file, json, output.as_deref())?);
         }
         Command::Seed {
             file,
@@ -278,54 +231,13 @@ fn run(cli: Cli) -> Result<()> {
             density,
             output,
         } => {
-            if !(density > 0.0 && density.is_finite()) {
-                bail!("--density {density}: must be a positive number");
-            }
-            let mesh = read_mesh(&file)?;
-            for w in &mesh.warnings {
+            let (text, warnings) =
+                mpm::commands::seed(&file, ppc, placement, density, output.as_deref())?;
+            for w in warnings {
                 eprintln!("warning: {w}");
             }
-            let groups = mesh.cell_group_index();
-            let rho: Vec<f64> = groups
-                .iter()
-                .map(|&g| {
-                    if g >= 0 || mesh.cell_sets.is_empty() {
-                        density
-                    } else {
-                        0.0
-                    }
-                })
-                .collect();
-            let material: Vec<u16> = groups.iter().map(|&g| g.max(0) as u16).collect();
-            // each 2D group is a material of its own
-            let names: Vec<&str> = mesh.cell_sets.iter().map(|s| s.name.as_str()).collect();
-            let t = Instant::now();
-            let p = seed::seed(&mesh, placement, ppc, &rho, &material)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
-            let dt = t.elapsed().as_secs_f64();
-            let vol: f64 = p.volume.iter().sum();
-            let seeded: f64 = (0..mesh.n_cells())
-                .filter(|&c| rho[c] > 0.0)
-                .map(|c| mesh.areas[c])
-                .sum();
-            println!(
-                "{} particles in {} cells ({ppc} per cell, {placement:?}) in {dt:.3} s; volume {vol:.6} of seeded area {seeded:.6}",
-                p.len(),
-                mesh.n_cells()
-            );
-            if let Some(out) = output {
-                let t = Instant::now();
-                mpm::vtk::write_vtu(&out, &mpm::output::seeded_grid(&p, &names))
-                    .with_context(|| format!("{}: cannot write", out.display()))?;
-                let s = t.elapsed().as_secs_f64();
-                let mb = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0) as f64 / 1e6;
-                println!(
-                    "wrote {} ({mb:.1} MB) in {s:.3} s, {:.0} MB/s",
-                    out.display(),
-                    mb / s
-                );
-            }
+            print!("{text}");
         }
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }

@@ -4,7 +4,8 @@
 pub const STRESS: usize = 4;
 
 /// Every field is permuted when the solver puts particles back in cell order
-/// (`solver::reorder`): a new field must be added there too.
+/// (`solver::reorder`): a new field must be added there too. What a
+/// material model remembers lives with the solver (`Solver::state`).
 #[derive(Clone, Debug, Default)]
 pub struct Particles {
     /// Current position.
@@ -22,8 +23,6 @@ pub struct Particles {
     pub stress: Vec<[f64; STRESS]>,
     /// Total strain xx, yy, xy (engineering shear gamma_xy).
     pub strain: Vec<[f64; 3]>,
-    /// Equivalent plastic strain.
-    pub eps_p: Vec<f64>,
     /// Seed index: the solver keeps particles in cell order, output writes
     /// them in this order.
     pub id: Vec<u32>,
@@ -49,7 +48,6 @@ impl Particles {
             velocity: Vec::with_capacity(n),
             stress: Vec::with_capacity(n),
             strain: Vec::with_capacity(n),
-            eps_p: Vec::with_capacity(n),
             id: Vec::with_capacity(n),
         }
     }
@@ -73,7 +71,6 @@ impl Particles {
         self.velocity.push([0.0; 2]);
         self.stress.push([0.0; STRESS]);
         self.strain.push([0.0; 3]);
-        self.eps_p.push(0.0);
         self.id.push(self.id.len() as u32);
     }
 

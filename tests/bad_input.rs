@@ -273,12 +273,12 @@ fn bad_case_files() {
         (
             "nu.toml",
             base.replace("nu = 0.495", "nu = 0.5"),
-            vec!["line 23", "materials.nu", "(-1, 0.5)"],
+            vec!["line 24", "materials[0].nu", "(-1, 0.5)"],
         ),
         (
             "negative-e.toml",
             base.replace("E = 200e6", "E = -200e6"),
-            vec!["materials.E", "positive"],
+            vec!["materials[0].E", "positive"],
         ),
         (
             "courant.toml",
@@ -288,7 +288,7 @@ fn bad_case_files() {
         (
             "tresca.toml",
             base.replace("cohesion = 100e3\n", ""),
-            vec!["materials.model", "cohesion"],
+            vec!["materials[0]", "missing field `cohesion`"],
         ),
         (
             "increment.toml",

@@ -101,7 +101,7 @@ fn bad_case_files_name_the_file_the_line_and_the_key() {
     let p = write("nu.toml", &base.replace("nu = 0.495", "nu = 0.5"));
     fails_with(
         &mpm(&["run", p.to_str().unwrap()]),
-        &["nu.toml", "line 23", "materials.nu"],
+        &["nu.toml", "line 24", "materials[0].nu"],
     );
     let p = write(
         "key.toml",
@@ -117,7 +117,7 @@ fn bad_case_files_name_the_file_the_line_and_the_key() {
     );
     fails_with(
         &mpm(&["run", p.to_str().unwrap()]),
-        &["type.toml", "line 16: particles.per_cell", "expected usize"],
+        &["type.toml", "line 17: particles.per_cell", "expected usize"],
     );
     let p = write(
         "group.toml",
@@ -294,8 +294,15 @@ fn bench_prints_a_row_per_case_and_thread_count() {
             assert!(rate > 0.0, "{row}");
         }
     }
+    // a usage error: clap's exit code 2, on one line
     let bad = mpm(&["bench", "--cases", "nope"]);
-    fails_with(&bad, &["--cases", "nope"]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("invalid value 'nope'") && err.contains("column, footing-quad, footing-tri"),
+        "{err}"
+    );
 }
 
 /// SIGTERM mid-run: the run stops at its next check, writes a last frame and

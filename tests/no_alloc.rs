@@ -3,9 +3,9 @@
 //! Tresca) and of a small-strain case make no heap allocation at all.
 
 use mpm::case::Case;
-use mpm::material::{Model, Tresca};
-use mpm::run::setup;
-use mpm::solver::Solver;
+use mpm::case::problem::setup;
+use mpm::material::Tresca;
+use mpm::solver::{DynamicRelaxation, Solver};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -46,42 +46,41 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn footing(mode: &str) -> Solver<Tresca, 4> {
+fn footing(mode: &str) -> (Solver<Tresca, 4>, DynamicRelaxation) {
     // 100 to 400 particles: under one chunk, so the loops run inline
     let case =
         Case::default_case(&[format!("solver.mode={mode}"), "mesh.block.h=1.0".into()]).unwrap();
-    let (mesh, p, models) = setup(&case, Path::new("default")).unwrap();
-    let mats: Vec<Tresca> = Model::tresca_of(&models);
-    Solver::<Tresca, 4>::new(mesh, p, mats, &case).unwrap()
+    setup(&case, Path::new("default")).unwrap().build()
 }
 
 #[test]
 fn time_steps_allocate_nothing() {
     for mode in ["large", "small"] {
-        let mut s = footing(mode);
+        let (mut s, mut dr) = footing(mode);
         // far past collapse, so that particles cross cells and the active
         // set is rebuilt during the counted steps; reorder on every change
-        s.pressure = 900e3;
+        s.loads.pressure = 900e3;
         s.reorder.fraction = 0.0;
         for _ in 0..50 {
-            s.step().unwrap();
+            dr.explicit.step(&mut s).unwrap();
         }
-        let cells_before = s.p.cell.clone();
-        let ids_before = s.p.id.clone();
+        let cells_before = s.particles.cell.clone();
+        let ids_before = s.particles.id.clone();
         let reorders = s.reorder.count;
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         COUNTING.with(|c| c.set(true));
         for _ in 0..2000 {
-            s.step().unwrap();
+            dr.explicit.step(&mut s).unwrap();
         }
         COUNTING.with(|c| c.set(false));
         let made = ALLOCATIONS.load(Ordering::Relaxed) - before;
-        let mut at = vec![0; s.p.len()];
+        let p = &s.particles;
+        let mut at = vec![0; p.len()];
         for (k, &i) in ids_before.iter().enumerate() {
             at[i as usize] = k;
         }
-        let crossed = (0..s.p.len())
-            .filter(|&k| cells_before[at[s.p.id[k] as usize]] != s.p.cell[k])
+        let crossed = (0..p.len())
+            .filter(|&k| cells_before[at[p.id[k] as usize]] != p.cell[k])
             .count();
         if mode == "large" {
             assert!(

@@ -1,10 +1,11 @@
 //! The solver against closed-form answers (benchmark file, section 4) and
 //! the footing against q/c = pi + 2.
 
-use mpm::case::{Case, Mode};
+use mpm::case::Case;
+use mpm::footing::PI_PLUS_2;
 use mpm::material::Elastic;
-use mpm::run::{PI_PLUS_2, RunOptions, run, setup};
-use mpm::solver::Solver;
+use mpm::runner::{RunOptions, run};
+use mpm::solver::{Driver, Solver, Stage};
 mod common;
 
 use common::out_dir;
@@ -27,19 +28,22 @@ fn check_column_with(mode: &str, cells: &str, tol: f64, sets: &[&str]) {
     ];
     all.extend(sets.iter().map(|s| s.to_string()));
     let case = Case::parse(Path::new("column.toml"), COLUMN, &all).unwrap();
-    let (mesh, particles, models) = setup(&case, Path::new("column.toml")).unwrap();
-    let materials: Vec<Elastic> = models
-        .iter()
-        .map(|m| *mpm::material::Material::elastic(m))
-        .collect();
-    let mut s = Solver::<Elastic, 4>::new(mesh, particles, materials, &case).unwrap();
-    let (converged, steps, _, _) = s.equilibrate(1e-6, 1e-9, 200_000).unwrap();
-    assert!(converged, "{mode}: no equilibrium in {steps} steps");
+    let (mut s, mut dr): (Solver<Elastic, 4>, _) = common::solver(&case);
+    dr.force_tolerance = 1e-6;
+    dr.energy_tolerance = 1e-9;
+    dr.max_steps = 200_000;
+    let x0 = s.particles.x.clone();
+    let r = dr.equilibrate(&mut s, Stage::Gravity, &|| false).unwrap();
+    assert!(
+        r.converged,
+        "{mode}: no equilibrium in {} steps",
+        r.iterations
+    );
     let (rho, g, l, e) = (2000.0, 9.81, 5.0, Elastic::new(10e6, 0.3));
     let k0 = 0.3 / 0.7;
     let scale = rho * g * l;
-    for i in 0..s.p.len() {
-        let c = s.p.cell[i] as usize;
+    for i in 0..s.particles.len() {
+        let c = s.particles.cell[i] as usize;
         let ys: Vec<f64> = s.mesh.cells[c][..s.mesh.kinds[c].nodes()]
             .iter()
             .map(|&n| s.mesh.nodes[n as usize][1])
@@ -48,23 +52,23 @@ fn check_column_with(mode: &str, cells: &str, tol: f64, sets: &[&str]) {
             * (ys.iter().copied().fold(f64::INFINITY, f64::min)
                 + ys.iter().copied().fold(f64::NEG_INFINITY, f64::max));
         let z = l - mid;
-        let syy = s.p.stress[i][1];
+        let syy = s.particles.stress[i][1];
         assert!(
             (syy + rho * g * z).abs() < tol * scale,
             "{mode} particle {i} at depth {z}: sigma_yy {syy} vs {}",
             -rho * g * z
         );
         assert!(
-            (s.p.stress[i][0] - k0 * syy).abs() < tol * scale,
+            (s.particles.stress[i][0] - k0 * syy).abs() < tol * scale,
             "{mode}: sigma_xx"
         );
         assert!(
-            (s.p.stress[i][3] - k0 * syy).abs() < tol * scale,
+            (s.particles.stress[i][3] - k0 * syy).abs() < tol * scale,
             "{mode}: sigma_zz"
         );
     }
     let i = s.monitor;
-    let y0 = s.p.x[i][1] - s.u[i][1];
+    let y0 = x0[i][1];
     let want = rho * g * (l * y0 - 0.5 * y0 * y0) / e.oedometric();
     let top = rho * g * l * l / (2.0 * e.oedometric());
     assert!(
@@ -72,14 +76,21 @@ fn check_column_with(mode: &str, cells: &str, tol: f64, sets: &[&str]) {
         "{mode}: settlement {} vs {want} (top {top})",
         s.settlement()
     );
-    assert_eq!(
-        s.opts.mode,
-        if mode == "small" {
-            Mode::Small
+    // small strain leaves the particles where they started; large moves
+    // each by its displacement
+    for ((x, x0), u) in s.particles.x.iter().zip(&x0).zip(&s.displacement) {
+        let want = if mode == "small" {
+            *x0
         } else {
-            Mode::Large
+            [x0[0] + u[0], x0[1] + u[1]]
+        };
+        for d in 0..2 {
+            assert!(
+                (x[d] - want[d]).abs() <= 1e-12 * l,
+                "{mode}: {x:?} against {want:?}"
+            );
         }
-    );
+    }
 }
 
 #[test]
@@ -185,7 +196,7 @@ fn faster_answers_give_the_same_ultimate_load() {
     let q = full.qu_over_c.unwrap();
     assert_eq!(early.qu_over_c, Some(q));
     assert!(
-        matches!(early.stop, mpm::solver::quasi_static::Stop::Collapse { .. }),
+        matches!(early.stop, mpm::solver::StopReason::Collapse { .. }),
         "{:?}",
         early.stop
     );

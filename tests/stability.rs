@@ -4,9 +4,8 @@
 
 use common::out_dir;
 use mpm::case::Case;
-use mpm::material::{Elastic, Material, Tresca};
-use mpm::run::setup;
-use mpm::solver::{SolveError, Solver};
+use mpm::material::{Elastic, Tresca};
+use mpm::solver::{DynamicRelaxation, SolveError, Solver};
 mod common;
 
 use std::path::Path;
@@ -47,10 +46,8 @@ damping = 0.0
 point = [1.0, 0.025]
 "#;
 
-fn elastic_solver(case: &Case) -> Solver<Elastic, 4> {
-    let (mesh, p, models) = setup(case, Path::new("case.toml")).unwrap();
-    let mats: Vec<Elastic> = models.iter().map(|m| *m.elastic()).collect();
-    Solver::<Elastic, 4>::new(mesh, p, mats, case).unwrap()
+fn elastic_solver(case: &Case) -> (Solver<Elastic, 4>, DynamicRelaxation) {
+    common::solver(case)
 }
 
 /// Bar fixed at x = 0, free at x = L, first mode: omega_1 = (pi / 2L) sqrt(E / rho).
@@ -61,37 +58,40 @@ fn bar(courant: f64, periods: f64) -> (f64, f64, Vec<f64>) {
         &[format!("solver.courant={courant}")],
     )
     .unwrap();
-    let mut s = elastic_solver(&case);
+    let (mut s, mut dr) = elastic_solver(&case);
     let (l, c) = (1.0, 10.0);
     let omega = std::f64::consts::PI / (2.0 * l) * c;
     let v0 = 1e-3 * c;
-    for i in 0..s.p.len() {
-        s.p.velocity[i] = [
-            v0 * (std::f64::consts::PI * s.p.x[i][0] / (2.0 * l)).sin(),
+    let p = &mut s.particles;
+    for i in 0..p.len() {
+        p.velocity[i] = [
+            v0 * (std::f64::consts::PI * p.x[i][0] / (2.0 * l)).sin(),
             0.0,
         ];
     }
     let period = 2.0 * std::f64::consts::PI / omega;
-    let steps = (periods * period / s.opts.dt).ceil() as usize;
+    let dt = dr.explicit.dt;
+    let steps = (periods * period / dt).ceil() as usize;
     let energy = |s: &Solver<Elastic, 4>| {
         let mut e = 0.0;
-        for i in 0..s.p.len() {
-            let (v, st, eps) = (s.p.velocity[i], s.p.stress[i], s.p.strain[i]);
-            e += 0.5 * s.p.mass[i] * (v[0] * v[0] + v[1] * v[1]);
-            e += 0.5 * s.p.volume[i] * (st[0] * eps[0] + st[1] * eps[1] + st[2] * eps[2]);
+        let p = &s.particles;
+        for i in 0..p.len() {
+            let (v, st, eps) = (p.velocity[i], p.stress[i], p.strain[i]);
+            e += 0.5 * p.mass[i] * (v[0] * v[0] + v[1] * v[1]);
+            e += 0.5 * p.volume[i] * (st[0] * eps[0] + st[1] * eps[1] + st[2] * eps[2]);
         }
         e
     };
     let e0 = energy(&s);
     let mut crossings = Vec::new();
     let mut energies = Vec::new();
-    let mut last = s.u[s.monitor][0];
+    let mut last = s.displacement[s.monitor][0];
     for k in 0..steps {
-        s.step().unwrap();
-        let u = s.u[s.monitor][0];
+        dr.explicit.step(&mut s).unwrap();
+        let u = s.displacement[s.monitor][0];
         if last > 0.0 && u <= 0.0 {
             // downward zero crossing, interpolated in time
-            let t = (k as f64 + last / (last - u)) * s.opts.dt;
+            let t = (k as f64 + last / (last - u)) * dt;
             crossings.push(t);
         }
         last = u;
@@ -139,19 +139,20 @@ fn adaptive_damping_finds_the_bar_frequency_and_damps_it_critically() {
         &["solver.adaptive_damping=true".into()],
     )
     .unwrap();
-    let mut s = elastic_solver(&case);
+    let (mut s, mut dr) = elastic_solver(&case);
     let (l, cd) = (1.0, 10.0);
     let omega = std::f64::consts::PI / (2.0 * l) * cd;
-    for i in 0..s.p.len() {
-        let x = s.p.x[i][0];
-        s.p.velocity[i] = [1e-2 * (std::f64::consts::PI * x / (2.0 * l)).sin(), 0.0];
+    let p = &mut s.particles;
+    for i in 0..p.len() {
+        let x = p.x[i][0];
+        p.velocity[i] = [1e-2 * (std::f64::consts::PI * x / (2.0 * l)).sin(), 0.0];
     }
     let period = 2.0 * std::f64::consts::PI / omega;
-    let steps = (3.0 * period / s.opts.dt).ceil() as usize;
+    let steps = (3.0 * period / dr.explicit.dt).ceil() as usize;
     let (mut peak, mut lowest) = (0.0f64, 0.0f64);
     for k in 0..steps {
-        s.step().unwrap();
-        let mpm::solver::Damping::Adaptive { c } = s.opts.damping else {
+        dr.explicit.step(&mut s).unwrap();
+        let mpm::solver::Damping::Adaptive { c } = dr.explicit.damping else {
             panic!("adaptive damping is off");
         };
         if k == 20 {
@@ -161,11 +162,11 @@ fn adaptive_damping_finds_the_bar_frequency_and_damps_it_critically() {
                 2.0 * omega
             );
         }
-        let u = s.u[s.monitor][0];
+        let u = s.displacement[s.monitor][0];
         peak = peak.max(u);
         lowest = lowest.min(u);
     }
-    let u = s.u[s.monitor][0];
+    let u = s.displacement[s.monitor][0];
     // undamped, the end would swing to -peak; critically damped it does not
     // cross zero, and after 3 periods it is nearly back
     assert!(
@@ -210,12 +211,12 @@ fn near_incompressible_with_evs_converges_and_without_locks() {
 #[test]
 fn particles_pushed_out_of_the_mesh_stop_the_run_clearly() {
     let case = Case::parse(Path::new("bar.toml"), BAR, &["solver.mode=large".into()]).unwrap();
-    let mut s = elastic_solver(&case);
-    for v in s.p.velocity.iter_mut() {
+    let (mut s, mut dr) = elastic_solver(&case);
+    for v in s.particles.velocity.iter_mut() {
         *v = [50.0, 0.0];
     }
     let err = loop {
-        if let Err(e) = s.step() {
+        if let Err(e) = dr.explicit.step(&mut s) {
             break e;
         }
         assert!(s.steps < 10_000, "no particle left the mesh");
@@ -223,7 +224,7 @@ fn particles_pushed_out_of_the_mesh_stop_the_run_clearly() {
     match &err {
         SolveError::LeftMesh { particle, x, step } => {
             assert!(x[0] > 1.0, "{x:?}");
-            assert!(*particle < s.p.len() && *step < 10);
+            assert!(*particle < s.particles.len() && *step < 10);
         }
         other => panic!("{other}"),
     }
@@ -238,29 +239,49 @@ fn heavy_grid_crossing_keeps_mass_and_stays_finite() {
         "gravity.enabled=false".into(),
     ])
     .unwrap();
-    let (mesh, p, models) = setup(&case, Path::new("default")).unwrap();
-    let mats: Vec<Tresca> = mpm::material::Model::tresca_of(&models);
-    let mut s = Solver::<Tresca, 4>::new(mesh, p, mats, &case).unwrap();
-    let mass0: f64 = s.p.mass.iter().sum();
+    let (mut s, mut dr): (Solver<Tresca, 4>, _) = common::solver(&case);
+    let mass0: f64 = s.particles.mass.iter().sum();
     // far past collapse: the footing punches in, particles cross cells
-    s.pressure = 900e3;
+    s.loads.pressure = 900e3;
     let mut crossed = 0;
-    let cells0 = s.p.cell.clone();
+    let cells0 = s.particles.cell.clone();
     for _ in 0..4000 {
-        s.step().unwrap();
+        dr.explicit.step(&mut s).unwrap();
     }
-    for (k, &c) in s.p.cell.iter().enumerate() {
-        crossed += (cells0[s.p.id[k] as usize] != c) as usize;
+    let p = &s.particles;
+    for (k, &c) in p.cell.iter().enumerate() {
+        crossed += (cells0[p.id[k] as usize] != c) as usize;
     }
     assert!(crossed > 20, "only {crossed} particles changed cell");
-    let mass: f64 = s.p.mass.iter().sum();
-    assert_eq!(mass, mass0, "particle mass is exact");
+    // every particle's mass is on the grid, once
     let grid_mass: f64 = s.grid.active.iter().map(|&n| s.grid.mass[n as usize]).sum();
     assert!(
         (grid_mass - mass0).abs() < 1e-9 * mass0,
         "grid mass {grid_mass} vs {mass0}"
     );
-    assert!(s.p.stress.iter().flatten().all(|v| v.is_finite()));
+    // and each particle is where its cell and natural coordinates say: the
+    // cell search kept up with the crossings
+    for i in 0..p.len() {
+        let c = p.cell[i] as usize;
+        let (n, _) = mpm::solver::locate::shape_at(&s.mesh, c, p.xi[i]);
+        let nodes = mpm::solver::locate::padded_nodes(&s.mesh, c);
+        let mut x = [0.0; 2];
+        for a in 0..4 {
+            let xn = s.mesh.nodes[nodes[a] as usize];
+            x[0] += n[a] * xn[0];
+            x[1] += n[a] * xn[1];
+        }
+        assert!(
+            (x[0] - p.x[i][0]).abs() < 1e-9 && (x[1] - p.x[i][1]).abs() < 1e-9,
+            "particle {i} at {:?}, its cell {c} puts it at {x:?}",
+            p.x[i]
+        );
+        assert!(
+            n.iter().all(|&w| w > -1e-9),
+            "particle {i} outside its cell: {n:?}"
+        );
+    }
+    assert!(p.stress.iter().flatten().all(|v| v.is_finite()));
     assert!(s.settlement() > 0.1, "settlement {}", s.settlement());
 }
 
@@ -269,13 +290,11 @@ fn heavy_grid_crossing_keeps_mass_and_stays_finite() {
 fn punched_footing(fraction: f64, steps: usize) -> Solver<Tresca, 4> {
     let case =
         Case::default_case(&["mesh.block.h=0.5".into(), "gravity.enabled=false".into()]).unwrap();
-    let (mesh, p, models) = setup(&case, Path::new("default")).unwrap();
-    let mats: Vec<Tresca> = mpm::material::Model::tresca_of(&models);
-    let mut s = Solver::<Tresca, 4>::new(mesh, p, mats, &case).unwrap();
+    let (mut s, mut dr): (Solver<Tresca, 4>, _) = common::solver(&case);
     s.reorder.fraction = fraction;
-    s.pressure = 900e3;
+    s.loads.pressure = 900e3;
     for _ in 0..steps {
-        s.step().unwrap();
+        dr.explicit.step(&mut s).unwrap();
     }
     s
 }
@@ -285,20 +304,29 @@ fn reordering_particles_in_memory_changes_no_bit_of_the_result() {
     let never = punched_footing(f64::INFINITY, 3000);
     let often = punched_footing(0.01, 3000);
     assert_eq!(never.reorder.count, 0);
-    assert!(never.p.id.iter().enumerate().all(|(k, &i)| k == i as usize));
+    assert!(
+        never
+            .particles
+            .id
+            .iter()
+            .enumerate()
+            .all(|(k, &i)| k == i as usize)
+    );
     assert!(often.reorder.count >= 3, "{} reorders", often.reorder.count);
     // kept in cell order: cells ascend along memory, up to the last moves
-    let descents = often.p.cell.windows(2).filter(|w| w[1] < w[0]).count();
-    assert!(descents < often.p.len() / 50, "{descents} out of order");
+    let (np, op) = (&never.particles, &often.particles);
+    let descents = op.cell.windows(2).filter(|w| w[1] < w[0]).count();
+    assert!(descents < op.len() / 50, "{descents} out of order");
     // the same particle, seed index k, has the same bits either way
-    let at = often.p.seed_order().expect("reordered");
+    let at = op.seed_order().expect("reordered");
     for (k, &j) in at.iter().enumerate() {
         let j = j as usize;
-        assert_eq!(often.p.id[j] as usize, k);
-        assert_eq!(never.p.x[k], often.p.x[j], "particle {k}");
-        assert_eq!(never.p.stress[k], often.p.stress[j], "particle {k}");
-        assert_eq!(never.p.cell[k], often.p.cell[j], "particle {k}");
-        assert_eq!(never.u[k], often.u[j], "particle {k}");
+        assert_eq!(op.id[j] as usize, k);
+        assert_eq!(np.x[k], op.x[j], "particle {k}");
+        assert_eq!(np.stress[k], op.stress[j], "particle {k}");
+        assert_eq!(never.state[k], often.state[j], "particle {k}");
+        assert_eq!(np.cell[k], op.cell[j], "particle {k}");
+        assert_eq!(never.displacement[k], often.displacement[j], "particle {k}");
     }
     assert_eq!(never.settlement(), often.settlement());
     assert!(

@@ -1,18 +1,23 @@
-//! What goes to disk: the mesh and the particles as VTU grids, and a run's
-//! output folder ([`run`]).
+//! What goes to disk: VTU/PVD files ([`vtk`]), the mesh and seeded
+//! particles as VTU, a run's folder ([`folder`]: the table and the frames),
+//! its [`summary`], [`progress`] on the terminal, and [`plot`]ted curves.
 
-pub mod run;
+pub mod folder;
+pub mod plot;
+pub mod progress;
+pub mod summary;
+pub mod vtk;
 
 use crate::mesh::{Mesh, NONE};
 use crate::particles::Particles;
-use crate::vtk::{Array, Grid, Values, id_names, points_xy};
 use std::borrow::Cow;
+use vtk::{Array, Values, Vtu, id_names, points_xy};
 
 /// The mesh with its groups: cell data `group` (index of the first 2D group,
 /// -1 for none; field data `group:<name>` gives each index its name), `area`
 /// and `gmsh_tag`; point data `gmsh_tag` and one 0/1 array per boundary
 /// group.
-pub fn mesh_grid(mesh: &Mesh) -> Grid<'_> {
+pub fn mesh_grid(mesh: &Mesh) -> Vtu<'_> {
     let mut conn = Vec::with_capacity(4 * mesh.n_cells());
     let mut offsets = Vec::with_capacity(mesh.n_cells());
     for (c, k) in mesh.cells.iter().zip(&mesh.kinds) {
@@ -53,7 +58,7 @@ pub fn mesh_grid(mesh: &Mesh) -> Grid<'_> {
             )),
         ),
     ];
-    Grid {
+    Vtu {
         points: points_xy(&mesh.nodes),
         connectivity: Values::I64(Cow::Owned(conn)),
         offsets: Values::I64(Cow::Owned(offsets)),
@@ -74,8 +79,8 @@ pub fn mesh_grid(mesh: &Mesh) -> Grid<'_> {
 
 /// Freshly seeded particles: volume, mass, cell, material and natural
 /// coordinates; `materials` names each material id.
-pub fn seeded_grid<'a>(p: &'a Particles, materials: &[&str]) -> Grid<'a> {
-    let mut g = Grid::points_as_vertices(&p.x);
+pub fn seeded_grid<'a>(p: &'a Particles, materials: &[&str]) -> Vtu<'a> {
+    let mut g = Vtu::points_as_vertices(&p.x);
     g.field_data = id_names("material", materials);
     g.point_data = vec![
         Array::scalars_f64("volume", &p.volume),

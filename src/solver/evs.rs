@@ -38,67 +38,70 @@ impl Evs {
         volume: &[f64],
         de: &mut [[f64; 3]],
     ) {
-        let (cell_dv, cell_vol) = (
-            Shared::new(&mut self.cell_dv),
-            Shared::new(&mut self.cell_vol),
-        );
-        let (node_dv, node_w) = (
-            Shared::new(&mut self.node_dv),
-            Shared::new(&mut self.node_w),
-        );
         let cells = &layout.cells;
-        // 1. the cell's volumetric strain increment: the volume-weighted mean
-        //    of its particles' (constant in a triangle)
-        layout.for_all_blocks(|slots| {
-            for k in slots {
-                let (mut dv, mut v) = (0.0, 0.0);
-                for &i in layout.particles.row(k) {
-                    let i = i as usize;
-                    dv += volume[i] * (de[i][0] + de[i][1]);
-                    v += volume[i];
+        {
+            let (cell_dv, cell_vol) = (
+                Shared::new(&mut self.cell_dv),
+                Shared::new(&mut self.cell_vol),
+            );
+            let (node_dv, node_w) = (
+                Shared::new(&mut self.node_dv),
+                Shared::new(&mut self.node_w),
+            );
+            // 1. the cell's volumetric strain increment: the volume-weighted mean
+            //    of its particles' (constant in a triangle)
+            layout.for_all_blocks(|slots| {
+                for k in slots {
+                    let (mut dv, mut v) = (0.0, 0.0);
+                    for &i in layout.particles.row(k) {
+                        let i = i as usize;
+                        dv += volume[i] * (de[i][0] + de[i][1]);
+                        v += volume[i];
+                    }
+                    // SAFETY: each cell is in one block.
+                    unsafe { *cell_dv.get(cells[k] as usize) = dv / v };
+                    unsafe { *cell_vol.get(cells[k] as usize) = v };
                 }
-                // SAFETY: each cell is in one block.
-                unsafe { *cell_dv.get(cells[k] as usize) = dv / v };
-                unsafe { *cell_vol.get(cells[k] as usize) = v };
-            }
-        });
-        for_chunks(active_nodes.len(), |r| {
-            for &n in &active_nodes[r] {
-                // SAFETY: one chunk per node.
-                unsafe {
-                    *node_dv.get(n as usize) = 0.0;
-                    *node_w.get(n as usize) = 0.0;
-                }
-            }
-        });
-        // 2. nodal value, weighted by the cell areas Omega_e (Eq. 17); one
-        //    colour at a time, as the particle-to-grid scatter
-        layout.for_blocks(|slots| {
-            for k in slots {
-                let c = cells[k] as usize;
-                // SAFETY: this cell only, written in step 1.
-                let dv = unsafe { *cell_dv.get(c) };
-                let omega = mesh.areas[c];
-                for &n in &mesh.cells[c][..mesh.kinds[c].nodes()] {
-                    // SAFETY: blocks of one colour share no node.
+            });
+            for_chunks(active_nodes.len(), |r| {
+                for &n in &active_nodes[r] {
+                    // SAFETY: one chunk per node.
                     unsafe {
-                        *node_dv.get(n as usize) += dv * omega;
-                        *node_w.get(n as usize) += omega;
+                        *node_dv.get(n as usize) = 0.0;
+                        *node_w.get(n as usize) = 0.0;
                     }
                 }
-            }
-        });
+            });
+            // 2. nodal value, weighted by the cell areas Omega_e (Eq. 17); one
+            //    colour at a time, as the particle-to-grid scatter
+            layout.for_blocks(|slots| {
+                for k in slots {
+                    let c = cells[k] as usize;
+                    // SAFETY: this cell only, written in step 1.
+                    let dv = unsafe { *cell_dv.get(c) };
+                    let omega = mesh.areas[c];
+                    for &n in &mesh.cells[c][..mesh.kinds[c].nodes()] {
+                        // SAFETY: blocks of one colour share no node.
+                        unsafe {
+                            *node_dv.get(n as usize) += dv * omega;
+                            *node_w.get(n as usize) += omega;
+                        }
+                    }
+                }
+            });
+        }
         // 3. the cell's enhanced value, the mean of its nodes' (Eq. 18), and
         // 4. each particle's normal strains corrected to it (Eq. 19)
+        //    (blocks share nodes here, so they read them through shared slices)
+        let (node_dv, node_w) = (&self.node_dv, &self.node_w);
         let de = Shared::new(de);
         layout.for_all_blocks(|slots| {
             for k in slots {
                 let c = cells[k] as usize;
                 let nodes = &mesh.cells[c][..mesh.kinds[c].nodes()];
-                // SAFETY: nodes are only read here.
                 let sum: f64 = nodes
                     .iter()
-                    .map(|&n| unsafe { *node_dv.get(n as usize) / *node_w.get(n as usize) })
+                    .map(|&n| node_dv[n as usize] / node_w[n as usize])
                     .sum();
                 let bar = sum / nodes.len() as f64;
                 for &i in layout.particles.row(k) {

@@ -30,6 +30,15 @@ pub fn for_chunks(n: usize, f: impl Fn(Range<usize>) + Sync) {
     }
 }
 
+/// The least number of chunks a parallel job takes, for a loop over `n`
+/// particles written as rayon's `par_chunks_mut(CHUNK)`: every chunk its own
+/// job from [`PARALLEL_MIN`] items, one job run inline below it. Each chunk
+/// writes its own particles, so the split changes no result.
+#[inline]
+pub fn min_chunks(n: usize) -> usize {
+    if n < PARALLEL_MIN { usize::MAX } else { 1 }
+}
+
 /// Like [`for_chunks`], summing `f`'s `N` values per chunk into `partials`
 /// (kept between calls: no allocation per step) and then in chunk order.
 #[inline]
@@ -101,32 +110,35 @@ pub fn with_awake_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
 }
 
 /// A slice that chunks of a parallel loop write to at indices no other chunk
-/// touches: particles of its own range, or the nodes of blocks of one colour.
+/// touches: the nodes of blocks of one colour, or each chunk's own nodes.
+/// It holds the slice's mutable borrow for `'a`, so nothing else can read
+/// or write the slice while it lives.
 #[derive(Clone, Copy)]
-pub struct Shared<T> {
+pub struct Shared<'a, T> {
     ptr: *mut T,
     len: usize,
+    _borrow: std::marker::PhantomData<&'a mut [T]>,
 }
 
-// SAFETY: `Shared` is only used where the callers guarantee disjoint writes
-// (see `get`), so sending the pointer between threads is sound.
-unsafe impl<T: Send> Send for Shared<T> {}
-unsafe impl<T: Send> Sync for Shared<T> {}
+// SAFETY: `Shared` is only used where the callers guarantee that no two
+// threads touch one index (see `get`), so sending the pointer is sound.
+unsafe impl<T: Send> Send for Shared<'_, T> {}
+unsafe impl<T: Send> Sync for Shared<'_, T> {}
 
-impl<T> Shared<T> {
-    pub fn new(s: &mut [T]) -> Self {
+impl<'a, T> Shared<'a, T> {
+    pub fn new(s: &'a mut [T]) -> Self {
         Shared {
             ptr: s.as_mut_ptr(),
             len: s.len(),
+            _borrow: std::marker::PhantomData,
         }
     }
 
     /// # Safety
-    /// No two threads may access index `i` at once, and the slice must outlive
-    /// the loop.
+    /// No two threads may access index `i` at once, by this or any copy.
     #[inline]
     #[allow(clippy::mut_from_ref)]
-    pub unsafe fn get(&self, i: usize) -> &mut T {
+    pub unsafe fn get(&self, i: usize) -> &'a mut T {
         assert!(i < self.len);
         // SAFETY: in bounds (checked), exclusive by the caller's contract.
         unsafe { &mut *self.ptr.add(i) }

@@ -57,12 +57,12 @@ pub fn permute<T: Copy>(v: &mut [T], perm: &[u32], done: &mut [bool]) {
     }
 }
 
-impl<M: Material, const K: usize> Solver<M, K> {
+impl<M: Material, const NODES: usize> Solver<M, NODES> {
     /// After `moved` particles changed cell: reorder if enough have since the
     /// last time. The layout must be current.
     pub(super) fn note_cell_changes(&mut self, moved: usize) {
         self.reorder.moved += moved;
-        if self.reorder.moved as f64 > self.reorder.fraction * self.p.len() as f64 {
+        if self.reorder.moved as f64 > self.reorder.fraction * self.particles.len() as f64 {
             self.reorder_particles();
         }
     }
@@ -78,7 +78,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
         }
         r.count += 1;
         let done = &mut r.done;
-        let p = &mut self.p;
+        let p = &mut self.particles;
         permute(&mut p.x, perm, done);
         permute(&mut p.volume, perm, done);
         permute(&mut p.mass, perm, done);
@@ -88,9 +88,9 @@ impl<M: Material, const K: usize> Solver<M, K> {
         permute(&mut p.velocity, perm, done);
         permute(&mut p.stress, perm, done);
         permute(&mut p.strain, perm, done);
-        permute(&mut p.eps_p, perm, done);
         permute(&mut p.id, perm, done);
-        permute(&mut self.u, perm, done);
+        permute(&mut self.state, perm, done);
+        permute(&mut self.displacement, perm, done);
         let sh = &mut self.shape;
         permute(&mut sh.n, perm, done);
         permute(&mut sh.grad, perm, done);
@@ -99,7 +99,7 @@ impl<M: Material, const K: usize> Solver<M, K> {
             r.new_index[old as usize] = k as u32;
         }
         self.monitor = r.new_index[self.monitor] as usize;
-        for lp in &mut self.loaded {
+        for lp in &mut self.loads.points {
             lp.particle = r.new_index[lp.particle as usize];
         }
         for (k, i) in self.layout.particles.items.iter_mut().enumerate() {

@@ -1,15 +1,34 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use mpm::case::{Case, ModelKind};
-use mpm::run::{RunOptions, run};
+use mpm::case::Case;
+use mpm::case::problem::setup;
+use mpm::material::{AnyModel, ElasticSpec, Material, ModelSpec};
+use mpm::runner::{RunOptions, run};
+use mpm::solver::{DynamicRelaxation, Solver};
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
-/// A fresh output folder for one test run.
+/// A fresh output folder for one test run, inside a temporary folder that
+/// goes when the tests end.
 pub fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mpm-test-{}-{name}", std::process::id()));
+    static ROOT: OnceLock<tempfile::TempDir> = OnceLock::new();
+    let root = ROOT.get_or_init(|| {
+        tempfile::Builder::new()
+            .prefix("mpm-test-")
+            .tempdir()
+            .unwrap()
+    });
+    let d = root.path().join(name);
     let _ = std::fs::remove_dir_all(&d);
     d
+}
+
+/// The solver and its dynamic relaxation for a case of one model.
+pub fn solver<M: Material + TryFrom<AnyModel>, const NODES: usize>(
+    case: &Case,
+) -> (Solver<M, NODES>, DynamicRelaxation) {
+    setup(case, Path::new("case.toml")).unwrap().build()
 }
 
 /// The elastic settlement of the default footing under one 20 kPa step in
@@ -29,9 +48,8 @@ pub fn elastic_footing_settlement(nu: f64, evs: bool, ftol: f64) -> f64 {
         "output.grid=false".into(),
     ];
     let mut case = Case::default_case(&sets).unwrap();
-    case.materials[0].nu = nu;
-    case.materials[0].model = ModelKind::Elastic;
-    case.materials[0].cohesion = None;
+    case.materials[0].model = ModelSpec::Elastic(ElasticSpec { e: 200e6, nu });
+    case.reference = None;
     let out = out_dir(&format!("elastic-footing-{nu}-{evs}-{ftol:e}"));
     let s = run(
         &case,

@@ -1,58 +1,11 @@
-//! Constitutive models: linear elasticity and Tresca plasticity, in plane
-//! strain with sigma_zz kept. Stress is `[xx, yy, xy, zz]`, tension positive;
-//! a strain increment is `[xx, yy, gamma_xy]`.
+//! Tresca plasticity (undrained clay): (sigma_1 - sigma_3) / 2 <= c over the
+//! three principal stresses, perfectly plastic. Return mapping in principal
+//! space with the main plane and both corners, and its consistent tangent
+//! (de Souza Neto, Peric and Owen 2008, ch. 8).
 
-/// A constitutive update, generic so that elastic-only cases skip the
-/// return mapping at compile time.
-pub trait Material: Send + Sync + Clone + std::fmt::Debug {
-    /// Update `stress` by the strain increment `de`, adding to `eps_p` the
-    /// equivalent plastic strain increment.
-    fn update(&self, stress: &mut [f64; 4], de: [f64; 3], eps_p: &mut f64);
-    fn elastic(&self) -> &Elastic;
-}
-
-/// Isotropic linear elasticity.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Elastic {
-    pub e: f64,
-    pub nu: f64,
-    /// Lame's first parameter and the shear modulus.
-    pub lambda: f64,
-    pub g: f64,
-}
-
-impl Elastic {
-    pub fn new(e: f64, nu: f64) -> Self {
-        let g = e / (2.0 * (1.0 + nu));
-        let lambda = e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
-        Elastic { e, nu, lambda, g }
-    }
-
-    /// Constrained (oedometric) modulus E (1 - nu) / ((1 + nu)(1 - 2 nu)).
-    pub fn oedometric(&self) -> f64 {
-        self.lambda + 2.0 * self.g
-    }
-
-    /// Trial stress: the elastic predictor.
-    #[inline]
-    pub fn add_increment(&self, s: &mut [f64; 4], de: [f64; 3]) {
-        let vol = de[0] + de[1];
-        s[0] += self.lambda * vol + 2.0 * self.g * de[0];
-        s[1] += self.lambda * vol + 2.0 * self.g * de[1];
-        s[2] += self.g * de[2];
-        s[3] += self.lambda * vol;
-    }
-}
-
-impl Material for Elastic {
-    #[inline]
-    fn update(&self, stress: &mut [f64; 4], de: [f64; 3], _eps_p: &mut f64) {
-        self.add_increment(stress, de);
-    }
-    fn elastic(&self) -> &Elastic {
-        self
-    }
-}
+use super::elastic::{Elastic, ElasticSpec};
+use super::{Material, Strain, Stress, Tangent};
+use serde::{Deserialize, Serialize};
 
 /// Tresca (undrained clay): (sigma_1 - sigma_3) / 2 <= c over the three
 /// principal stresses. Return mapping in principal space with the main plane
@@ -77,7 +30,7 @@ pub enum Return {
 
 impl Tresca {
     /// The update, telling which return it took.
-    pub fn update_with_return(&self, s: &mut [f64; 4], de: [f64; 3], eps_p: &mut f64) -> Return {
+    pub fn update_with_return(&self, s: &mut Stress, de: Strain, eps_p: &mut f64) -> Return {
         self.elastic.add_increment(s, de);
         // In-plane principal stresses and direction; zz is principal already.
         let centre = 0.5 * (s[0] + s[1]);
@@ -143,6 +96,78 @@ impl Tresca {
         kind
     }
 
+    /// The consistent tangent of the return from `trial` to `new`:
+    /// dsigma_new / dsigma_trial (principal values through the return's
+    /// Jacobian, the in-plane axes turning at (q_a - q_b) / (p_a - p_b))
+    /// times the elastic matrix.
+    fn tangent(&self, trial: &Stress, new: &Stress, kind: Return) -> Tangent {
+        let d = self.elastic.matrix();
+        if kind == Return::Elastic {
+            return [d[0], d[1], d[2]];
+        }
+        let centre = 0.5 * (trial[0] + trial[1]);
+        let half = 0.5 * (trial[0] - trial[1]);
+        let radius = (half * half + trial[2] * trial[2]).sqrt();
+        let p = [centre + radius, centre - radius, trial[3]];
+        let mut order = [0usize, 1, 2];
+        order.sort_by(|&i, &j| p[j].total_cmp(&p[i]));
+        // dq / dp in sorted order (sigma_1 >= sigma_2 >= sigma_3): the return
+        // is linear in the trial principal stresses within each regime
+        let third = 1.0 / 3.0;
+        let sorted = match kind {
+            Return::MainPlane => [[0.5, 0.0, 0.5], [0.0, 1.0, 0.0], [0.5, 0.0, 0.5]],
+            _ => [[third; 3]; 3],
+        };
+        let mut jac = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                jac[order[i]][order[j]] = sorted[i][j];
+            }
+        }
+        let (cos2, sin2) = if radius > 0.0 {
+            (half / radius, trial[2] / radius)
+        } else {
+            (1.0, 0.0)
+        };
+        let (cc, ss, sc) = (0.5 * (1.0 + cos2), 0.5 * (1.0 - cos2), 0.5 * sin2);
+        // the new in-plane principal values, from the new stress
+        let nr = ((0.5 * (new[0] - new[1])).powi(2) + new[2] * new[2]).sqrt();
+        let scale = self.c.max(radius);
+        let turn = if radius > 1e-12 * scale {
+            // q_a - q_b keeps the sign of p_a - p_b: the axes are kept
+            2.0 * nr / (p[0] - p[1])
+        } else {
+            jac[0][0] - jac[0][1]
+        };
+        // M: dsigma_new (xx, yy, xy, zz) per unit dsigma_trial (xx, yy, xy, zz)
+        let mut m = [[0.0; 4]; 4];
+        for k in 0..4 {
+            let mut dt = [0.0; 4];
+            dt[k] = 1.0;
+            let dp = [
+                cc * dt[0] + ss * dt[1] + 2.0 * sc * dt[2],
+                ss * dt[0] + cc * dt[1] - 2.0 * sc * dt[2],
+                dt[3],
+            ];
+            let dab = -sc * dt[0] + sc * dt[1] + cos2 * dt[2];
+            let dq: Vec<f64> = (0..3)
+                .map(|i| (0..3).map(|j| jac[i][j] * dp[j]).sum())
+                .collect();
+            let dsab = turn * dab;
+            m[0][k] = cc * dq[0] + ss * dq[1] - 2.0 * sc * dsab;
+            m[1][k] = ss * dq[0] + cc * dq[1] + 2.0 * sc * dsab;
+            m[2][k] = sc * (dq[0] - dq[1]) + cos2 * dsab;
+            m[3][k] = dq[2];
+        }
+        let mut t = [[0.0; 3]; 3];
+        for r in 0..3 {
+            for c in 0..3 {
+                t[r][c] = (0..4).map(|k| m[r][k] * d[k][c]).sum();
+            }
+        }
+        t
+    }
+
     /// (sigma_1 - sigma_3) / 2 - c.
     pub fn yield_function(&self, s: &[f64; 4]) -> f64 {
         let centre = 0.5 * (s[0] + s[1]);
@@ -154,52 +179,69 @@ impl Tresca {
     }
 }
 
+/// What a Tresca particle remembers: its equivalent plastic strain.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrescaState {
+    pub eps_p: f64,
+}
+
 impl Material for Tresca {
+    type State = TrescaState;
+
     #[inline]
-    fn update(&self, stress: &mut [f64; 4], de: [f64; 3], eps_p: &mut f64) {
-        self.update_with_return(stress, de, eps_p);
+    fn update(&self, stress: &mut Stress, de: Strain, state: &mut TrescaState) {
+        self.update_with_return(stress, de, &mut state.eps_p);
     }
+
+    fn update_with_tangent(
+        &self,
+        stress: &mut Stress,
+        de: Strain,
+        state: &mut TrescaState,
+    ) -> Tangent {
+        let mut trial = *stress;
+        self.elastic.add_increment(&mut trial, de);
+        let kind = self.update_with_return(stress, de, &mut state.eps_p);
+        self.tangent(&trial, stress, kind)
+    }
+
     fn elastic(&self) -> &Elastic {
         &self.elastic
     }
-}
 
-/// Any model, for cases that mix them.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Model {
-    Elastic(Elastic),
-    Tresca(Tresca),
-}
-
-impl Model {
-    /// The Tresca materials of a list, in order (the others left out).
-    pub fn tresca_of(models: &[Model]) -> Vec<Tresca> {
-        models
-            .iter()
-            .filter_map(|m| {
-                if let Model::Tresca(t) = m {
-                    Some(*t)
-                } else {
-                    None
-                }
-            })
-            .collect()
+    fn plastic_strain(state: &TrescaState) -> f64 {
+        state.eps_p
     }
 }
 
-impl Material for Model {
-    #[inline]
-    fn update(&self, stress: &mut [f64; 4], de: [f64; 3], eps_p: &mut f64) {
-        match self {
-            Model::Elastic(m) => m.update(stress, de, eps_p),
-            Model::Tresca(m) => m.update(stress, de, eps_p),
+/// `model = "tresca"`: E, nu and the undrained shear strength `cohesion`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrescaSpec {
+    #[serde(rename = "E")]
+    pub e: f64,
+    pub nu: f64,
+    pub cohesion: f64,
+}
+
+impl TrescaSpec {
+    /// The model, or the key that is wrong and why.
+    pub fn build(&self) -> Result<Tresca, (&'static str, String)> {
+        let elastic = ElasticSpec {
+            e: self.e,
+            nu: self.nu,
         }
-    }
-    fn elastic(&self) -> &Elastic {
-        match self {
-            Model::Elastic(m) => m,
-            Model::Tresca(m) => &m.elastic,
+        .build()?;
+        if !(self.cohesion > 0.0 && self.cohesion.is_finite()) {
+            return Err((
+                "cohesion",
+                format!("cohesion = {} must be positive", self.cohesion),
+            ));
         }
+        Ok(Tresca {
+            elastic,
+            c: self.cohesion,
+        })
     }
 }
 
@@ -303,15 +345,60 @@ mod tests {
         );
     }
 
+    /// The tangent against central differences of the update, in each
+    /// regime: elastic, the main plane and both corners.
     #[test]
-    fn elastic_model_is_plane_strain_hooke() {
-        let m = Elastic::new(200e6, 0.3);
-        let mut s = [0.0; 4];
-        m.add_increment(&mut s, [1e-3, 0.0, 0.0]);
-        assert!((s[0] - m.oedometric() * 1e-3).abs() < 1e-6);
-        assert!((s[1] - m.lambda * 1e-3).abs() < 1e-6 && (s[3] - s[1]).abs() < 1e-9);
-        // E_oed of the benchmark soil gives c_d = 1940 m/s
-        let soil = Elastic::new(200e6, 0.495);
-        assert!(((soil.oedometric() / 1800.0).sqrt() - 1940.0).abs() < 5.0);
+    fn the_consistent_tangent_is_the_derivative_of_the_update() {
+        let m = clay();
+        let cases: [([f64; 4], [f64; 3], Return); 5] = [
+            (
+                [-100e3, -100e3, 0.0, -100e3],
+                [1e-5, -1e-5, 2e-5],
+                Return::Elastic,
+            ),
+            (
+                [-50e3, -200e3, 30e3, -120e3],
+                [2e-3, -1e-3, 1e-3],
+                Return::MainPlane,
+            ),
+            (
+                [-100e3, -100e3, 20e3, -100e3],
+                [0.0, 0.0, 3e-3],
+                Return::MainPlane,
+            ),
+            (
+                [40e3, -100e3, 5e3, 40e3],
+                [0.0, -3e-3, 1e-4],
+                Return::RightCorner,
+            ),
+            (
+                [-40e3, 0.0, 3e3, -40e3],
+                [0.0, 3e-3, 1e-4],
+                Return::LeftCorner,
+            ),
+        ];
+        for (start, de, want) in cases {
+            let mut s = start;
+            let mut st = TrescaState::default();
+            assert_eq!(m.update_with_return(&mut s.clone(), de, &mut 0.0), want);
+            let t = m.update_with_tangent(&mut s, de, &mut st);
+            let h = 1e-9;
+            for c in 0..3 {
+                let (mut up, mut down) = (de, de);
+                up[c] += h;
+                down[c] -= h;
+                let (mut su, mut sd) = (start, start);
+                m.update(&mut su, up, &mut TrescaState::default());
+                m.update(&mut sd, down, &mut TrescaState::default());
+                for r in 0..3 {
+                    let fd = (su[r] - sd[r]) / (2.0 * h);
+                    assert!(
+                        (fd - t[r][c]).abs() < 1e-5 * m.elastic.g,
+                        "{want:?}: D[{r}][{c}] = {} vs {fd} by differences",
+                        t[r][c]
+                    );
+                }
+            }
+        }
     }
 }

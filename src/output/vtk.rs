@@ -136,8 +136,8 @@ impl<'a> Array<'a> {
     }
 }
 
-/// One UnstructuredGrid piece.
-pub struct Grid<'a> {
+/// The content of a `.vtu` file: one UnstructuredGrid piece.
+pub struct Vtu<'a> {
     /// Point coordinates, 3 per point.
     pub points: Array<'a>,
     pub connectivity: Values<'a>,
@@ -151,11 +151,11 @@ pub struct Grid<'a> {
     pub time: Option<f64>,
 }
 
-impl<'a> Grid<'a> {
+impl<'a> Vtu<'a> {
     /// Points as VTK vertex cells, the usual way to show particles.
     pub fn points_as_vertices(xy: &[[f64; 2]]) -> Self {
         let n = xy.len();
-        Grid {
+        Vtu {
             points: points_xy(xy),
             connectivity: Values::I64Seq {
                 n,
@@ -248,7 +248,7 @@ fn xml_escape(s: &str) -> Cow<'_, str> {
 /// the rewritten array first and swaps the two (`stress_xx` read as
 /// `stress_xy`). In reverse order every array still to be looked up comes
 /// before all rewritten ones in the XML, so each lookup finds its own.
-pub fn write_vtu(path: &Path, grid: &Grid) -> io::Result<()> {
+pub fn write_vtu(path: &Path, grid: &Vtu) -> io::Result<()> {
     let n_points = n_tuples(&grid.points);
     let n_cells = grid.types.len();
     for (what, arrays, n) in [
@@ -420,7 +420,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let xy = [[0.0, 0.0], [1.0, 2.0], [3.0, 4.0]];
         let vol = [0.5, 0.25, 0.125];
-        let mut g = Grid::points_as_vertices(&xy);
+        let mut g = Vtu::points_as_vertices(&xy);
         g.point_data.push(Array::scalars_f64("volume", &vol));
         g.point_data.push(
             Array::owned_f64("stress", 6, (0..18).map(f64::from).collect()).named(SYMMETRIC_TENSOR),

@@ -1,19 +1,15 @@
-//! A run's output folder: `load_displacement.csv`, particle and grid frames
-//! with their PVD collections, and progress on the terminal. Every file is
-//! written whole (temporary name, then rename) so a killed run leaves valid
-//! output.
+//! A run's output folder: `load_displacement.csv`, and particle and grid
+//! frames with their PVD collections. Every file is written whole
+//! (temporary name, then rename) so a killed run leaves valid output.
 
 use super::mesh_grid;
-use crate::solver::quasi_static::{Observer, StepRecord, View};
-use crate::vtk::{Array, Grid, Pvd, SYMMETRIC_TENSOR, Values, id_names, write_atomic, write_vtu};
+use super::progress::Progress;
+use super::vtk::{Array, Pvd, SYMMETRIC_TENSOR, Values, Vtu, id_names, write_atomic, write_vtu};
+use crate::solver::{StepRecord, View};
 use std::borrow::Cow;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
-
-/// Set by the signal handler; checked after every load step.
-pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// What to write, from the case's `[output]`.
 #[derive(Clone, Debug)]
@@ -27,7 +23,8 @@ pub struct Frames {
     pub materials: Vec<String>,
 }
 
-pub struct RunWriter {
+/// The output folder of a run, written as the run goes.
+pub struct RunFolder {
     pub dir: PathBuf,
     pub frames: Frames,
     /// Cohesion for q/c in the table; NaN when there is none.
@@ -37,24 +34,16 @@ pub struct RunWriter {
     grid_pvd: Pvd,
     frame_count: usize,
     last_framed: Option<usize>,
-    pub progress: bool,
-    started: Instant,
-    /// Load steps in the whole run, for the time estimate.
-    pub planned_steps: usize,
+    pub progress: Progress,
     pub write_seconds: f64,
 }
 
 pub const CSV_HEADER: &str =
     "load_step,pressure_kpa,q_over_c,settlement_m,converged,time_steps,force_error,energy_error\n";
 
-impl RunWriter {
-    pub fn new(
-        dir: &Path,
-        frames: Frames,
-        cohesion: f64,
-        progress: bool,
-        planned_steps: usize,
-    ) -> io::Result<Self> {
+impl RunFolder {
+    /// Create (or reuse) `dir`, checking that it can be written.
+    pub fn new(dir: &Path, frames: Frames, cohesion: f64, progress: Progress) -> io::Result<Self> {
         let said = |what: &str| {
             let what = what.to_string();
             move |e: io::Error| io::Error::new(e.kind(), format!("{what}: {e}"))
@@ -63,7 +52,7 @@ impl RunWriter {
         let probe = dir.join(".mpm-write-test");
         std::fs::write(&probe, b"").map_err(said("cannot write in the output folder"))?;
         std::fs::remove_file(&probe).map_err(said("cannot write in the output folder"))?;
-        Ok(RunWriter {
+        Ok(RunFolder {
             dir: dir.to_path_buf(),
             frames,
             cohesion,
@@ -73,8 +62,6 @@ impl RunWriter {
             frame_count: 0,
             last_framed: None,
             progress,
-            started: Instant::now(),
-            planned_steps,
             write_seconds: 0.0,
         })
     }
@@ -108,11 +95,11 @@ impl RunWriter {
 
     /// The particles in seed order, whatever order the solver keeps them in,
     /// so that index k is the same particle in every frame.
-    fn particle_grid<'a>(&self, v: &View<'a>, time: f64) -> Grid<'a> {
-        let p = v.p;
+    fn particle_grid<'a>(&self, v: &View<'a>, time: f64) -> Vtu<'a> {
+        let p = v.particles;
         let at = p.seed_order();
         let x = seed_ordered(&p.x, &at);
-        let mut g = Grid::points_as_vertices(&x);
+        let mut g = Vtu::points_as_vertices(&x);
         g.time = Some(time);
         let vec3 = |x: &[[f64; 2]]| {
             seed_ordered(x, &at)
@@ -124,7 +111,7 @@ impl RunWriter {
         let scalars = |name: &'static str, v: Cow<'a, [f64]>| Array::new(name, 1, Values::F64(v));
         if self.wants("displacement") {
             g.point_data
-                .push(Array::owned_f64("displacement", 3, vec3(v.u)));
+                .push(Array::owned_f64("displacement", 3, vec3(v.displacement)));
         }
         if self.wants("velocity") {
             g.point_data
@@ -149,8 +136,11 @@ impl RunWriter {
                 .push(Array::owned_f64("strain", 6, t).named(SYMMETRIC_TENSOR));
         }
         if self.wants("eps_p") {
-            g.point_data
-                .push(scalars("eps_p", seed_ordered(&p.eps_p, &at)));
+            let eps_p = (v.plastic_strain)();
+            g.point_data.push(scalars(
+                "eps_p",
+                Cow::Owned(seed_ordered(&eps_p, &at).into_owned()),
+            ));
         }
         if self.wants("mean_stress") {
             g.point_data.push(Array::owned_f64(
@@ -203,43 +193,8 @@ impl RunWriter {
             w.write_all(self.rows.as_bytes())
         })
     }
-
-    fn show_progress(&self, r: &StepRecord) {
-        if !self.progress {
-            return;
-        }
-        let done = r.load_step.max(1);
-        let elapsed = self.started.elapsed().as_secs_f64();
-        let left = elapsed / done as f64 * self.planned_steps.saturating_sub(done) as f64;
-        let line = format!(
-            "load step {:>4}/{}  q = {:>7.1} kPa  q/c = {:>6.3}  settlement {:>8.4} m  {:>6} steps{}  {:>6.1} s, at most {:.0} s left",
-            r.load_step,
-            self.planned_steps,
-            r.pressure / 1e3,
-            r.pressure / self.cohesion,
-            r.settlement,
-            r.time_steps,
-            if r.converged { "" } else { " (not converged)" },
-            elapsed,
-            left
-        );
-        let mut e = io::stderr();
-        if io::IsTerminal::is_terminal(&e) {
-            let _ = write!(e, "\r{line}\x1b[K");
-        } else if r.load_step.is_multiple_of(10) || !r.converged {
-            let _ = writeln!(e, "{line}");
-        }
-    }
-
-    /// End the progress line.
-    pub fn finish_progress(&self) {
-        if self.progress && io::IsTerminal::is_terminal(&io::stderr()) {
-            eprintln!();
-        }
-    }
 }
 
-/// sqrt(3 J2) over the three principal directions (von Mises q).
 /// `v` in seed order: borrowed when it already is, else gathered through
 /// `at` (the index of each seed index, [`crate::particles::Particles::seed_order`]).
 fn seed_ordered<'a, T: Copy>(v: &'a [T], at: &Option<Vec<u32>>) -> Cow<'a, [T]>
@@ -252,6 +207,7 @@ where
     }
 }
 
+/// sqrt(3 J2) over the three principal directions (von Mises q).
 pub fn deviatoric(s: &[f64; 4]) -> f64 {
     let p = (s[0] + s[1] + s[3]) / 3.0;
     let (dx, dy, dz) = (s[0] - p, s[1] - p, s[3] - p);
@@ -260,7 +216,7 @@ pub fn deviatoric(s: &[f64; 4]) -> f64 {
 
 /// The grid: the mesh with its groups, nodal mass, displacement, velocity,
 /// out-of-balance force, the fixities and the active flag.
-fn grid_frame<'a>(v: &View<'a>, time: f64) -> Grid<'a> {
+fn grid_frame<'a>(v: &View<'a>, time: f64) -> Vtu<'a> {
     let g = v.grid;
     let mut grid = mesh_grid(v.mesh);
     grid.time = Some(time);
@@ -282,8 +238,10 @@ fn grid_frame<'a>(v: &View<'a>, time: f64) -> Grid<'a> {
     grid.point_data.push(Array::scalars_f64("mass", &g.mass));
     grid.point_data
         .push(Array::owned_f64("displacement", 3, vec3(&g.u)));
-    grid.point_data
-        .push(Array::owned_f64("velocity", 3, vec3(&g.velocity)));
+    if let Some(velocity) = v.node_velocity {
+        grid.point_data
+            .push(Array::owned_f64("velocity", 3, vec3(velocity)));
+    }
     grid.point_data
         .push(Array::owned_f64("force", 3, vec3(&force)));
     grid.point_data
@@ -295,8 +253,9 @@ fn grid_frame<'a>(v: &View<'a>, time: f64) -> Grid<'a> {
     grid
 }
 
-impl Observer for RunWriter {
-    fn load_step(&mut self, view: &View, r: &StepRecord) -> io::Result<()> {
+impl RunFolder {
+    /// A load step: its row of the table, a frame when one is due, progress.
+    pub fn record(&mut self, view: &View, r: &StepRecord) -> io::Result<()> {
         self.rows.push_str(&format!(
             "{},{},{},{},{},{},{:e},{:e}\n",
             r.load_step,
@@ -313,11 +272,7 @@ impl Observer for RunWriter {
         if r.load_step == 0 || (every > 0 && r.load_step.is_multiple_of(every)) {
             self.frame(view, r.load_step)?;
         }
-        self.show_progress(r);
+        self.progress.show(r, self.cohesion);
         Ok(())
-    }
-
-    fn interrupted(&self) -> bool {
-        INTERRUPTED.load(Ordering::Relaxed)
     }
 }

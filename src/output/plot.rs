@@ -1,7 +1,7 @@
 //! `mpm plot`: load–displacement curves (q/c against settlement) to PNG,
 //! with the analytical q/c = pi + 2, and no Python.
 
-use crate::vtk::write_atomic;
+use super::vtk::write_atomic;
 use embedded_graphics::mono_font::MonoTextStyle;
 use embedded_graphics::mono_font::ascii::{FONT_7X13, FONT_9X15_BOLD};
 use embedded_graphics::pixelcolor::Rgb888;

@@ -1,0 +1,356 @@
+//! The case file (TOML): mesh, particles, materials, boundaries, loads,
+//! solver and output options. Unknown keys, wrong types and bad values are
+//! errors naming the file, the line and the key ([`validate`]); `--set`
+//! overrides any key ([`overrides`]); [`problem`] turns a case into what the
+//! solver takes, the only place the two meet.
+
+pub mod overrides;
+pub mod problem;
+pub mod validate;
+
+use crate::error::InputError;
+use crate::footing::Reference;
+use crate::material::ModelSpec;
+use crate::mesh::block::Block;
+use crate::seed::Placement;
+use crate::solver::{InitialStress, LoadOn, Mode};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The default case, compiled in: the paper's footing on 0.5 m quads.
+pub const DEFAULT_CASE: &str = include_str!("../../cases/default.toml");
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    #[serde(default)]
+    pub title: String,
+    /// The closed-form answer the run is compared with, if there is one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<Reference>,
+    pub mesh: MeshSource,
+    #[serde(default)]
+    pub particles: ParticleOptions,
+    pub materials: Vec<MaterialEntry>,
+    #[serde(default)]
+    pub fixities: Vec<Fixity>,
+    #[serde(default)]
+    pub gravity: GravityOptions,
+    pub load: Option<LoadOptions>,
+    #[serde(default)]
+    pub solver: SolverOptions,
+    #[serde(default)]
+    pub stop: StopOptions,
+    #[serde(default)]
+    pub monitor: Monitor,
+    #[serde(default)]
+    pub output: OutputOptions,
+}
+
+/// A Gmsh file (relative to the case file) or the built-in block.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSource {
+    pub file: Option<PathBuf>,
+    pub block: Option<Block>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ParticleOptions {
+    pub per_cell: usize,
+    pub placement: Placement,
+}
+
+impl Default for ParticleOptions {
+    fn default() -> Self {
+        ParticleOptions {
+            per_cell: 4,
+            placement: Placement::Uniform,
+        }
+    }
+}
+
+/// A material on a 2D physical group: `model = "..."` and that model's keys
+/// ([`ModelSpec`]). SI units: Pa, kg/m3.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct MaterialEntry {
+    pub group: String,
+    pub density: f64,
+    #[serde(flatten)]
+    pub model: ModelSpec,
+}
+
+impl MaterialEntry {
+    /// The undrained strength of a Tresca material.
+    pub fn cohesion(&self) -> Option<f64> {
+        match &self.model {
+            ModelSpec::Tresca(t) => Some(t.cohesion),
+            _ => None,
+        }
+    }
+}
+
+/// Zero displacement in x and/or y on the nodes of a group.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fixity {
+    pub group: String,
+    #[serde(default)]
+    pub x: bool,
+    #[serde(default)]
+    pub y: bool,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GravityOptions {
+    pub enabled: bool,
+    pub g: f64,
+    pub initial_stress: InitialStress,
+}
+
+impl Default for GravityOptions {
+    fn default() -> Self {
+        GravityOptions {
+            enabled: false,
+            g: 9.81,
+            initial_stress: InitialStress::None,
+        }
+    }
+}
+
+/// A pressure on a 1D group, raised in steps.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadOptions {
+    pub group: String,
+    pub on: LoadOn,
+    /// Pressure increment per load step, Pa.
+    pub increment: f64,
+    /// Largest pressure, Pa.
+    pub max: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SolverOptions {
+    pub mode: Mode,
+    /// Enhanced volumetric strain against locking (paper Eq. 17-19).
+    pub evs: bool,
+    /// Courant number C of dt = C h_min / c_d (Eq. 13).
+    pub courant: f64,
+    /// Local damping alpha.
+    pub damping: f64,
+    /// Viscous damping at twice the lowest frequency, estimated every time
+    /// step from a Rayleigh quotient, in place of the local damping.
+    pub adaptive_damping: bool,
+    pub force_tolerance: f64,
+    pub energy_tolerance: f64,
+    /// Time steps allowed per load step before it counts as not converged.
+    pub max_steps_per_load_step: usize,
+    /// Rayon threads; 0 for all cores.
+    pub threads: usize,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            mode: Mode::Large,
+            evs: true,
+            courant: 0.9,
+            damping: 0.75,
+            adaptive_damping: false,
+            force_tolerance: 0.01,
+            energy_tolerance: 0.01,
+            max_steps_per_load_step: 20_000,
+            threads: 0,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StopOptions {
+    /// Stop when the monitored settlement exceeds this, m.
+    pub max_settlement: Option<f64>,
+    /// Stop this many load steps after the tangent ultimate load is found:
+    /// the headline answer is then known, and the run past collapse (most of
+    /// its time steps) is skipped.
+    pub steps_after_collapse: Option<usize>,
+}
+
+/// The particle nearest this point is the monitored one.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Monitor {
+    pub point: [f64; 2],
+}
+
+impl Default for Monitor {
+    fn default() -> Self {
+        Monitor { point: [0.0, 5.0] }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OutputOptions {
+    /// A frame every this many load steps (and the last); 0 for the last only.
+    pub every: usize,
+    pub particles: bool,
+    pub grid: bool,
+    /// Particle fields to write; empty for all of them.
+    pub fields: Vec<String>,
+}
+
+impl Default for OutputOptions {
+    fn default() -> Self {
+        OutputOptions {
+            every: 10,
+            particles: true,
+            grid: true,
+            fields: Vec::new(),
+        }
+    }
+}
+
+/// The particle fields a frame can hold.
+pub const PARTICLE_FIELDS: &[&str] = &[
+    "displacement",
+    "velocity",
+    "stress",
+    "strain",
+    "eps_p",
+    "mean_stress",
+    "deviatoric_stress",
+    "volume",
+    "mass",
+    "cell",
+    "material",
+];
+
+impl Case {
+    /// Parse a case from text; `file` names it in messages and resolves a
+    /// relative mesh path. `overrides` are `key.path=value` pairs.
+    pub fn parse(file: &Path, text: &str, overrides: &[String]) -> Result<Case, InputError> {
+        let (case, text) = if overrides.is_empty() {
+            let case: Case =
+                toml::from_str(text).map_err(|e| validate::toml_error(file, text, &e, None))?;
+            (case, text.to_string())
+        } else {
+            let merged = overrides::apply(file, text, overrides)?;
+            let case: Case = toml::from_str(&merged)
+                .map_err(|e| validate::toml_error(file, &merged, &e, Some(&overrides.join(" "))))?;
+            (case, merged)
+        };
+        case.validate(file, &text)?;
+        Ok(case)
+    }
+
+    /// Read a case file.
+    pub fn read(file: &Path, overrides: &[String]) -> Result<Case, InputError> {
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| InputError::new(file, format!("cannot read: {e}")))?;
+        let mut case = Case::parse(file, &text, overrides)?;
+        // A mesh file from the case is relative to it; one from --set, to
+        // where the user is.
+        let from_set = overrides
+            .iter()
+            .any(|o| o.trim_start().starts_with("mesh.file"));
+        if let Some(f) = &case.mesh.file
+            && f.is_relative()
+            && !from_set
+        {
+            let dir = file.parent().unwrap_or(Path::new("."));
+            case.mesh.file = Some(dir.join(f));
+        }
+        Ok(case)
+    }
+
+    /// The compiled-in default case.
+    pub fn default_case(overrides: &[String]) -> Result<Case, InputError> {
+        Case::parse(Path::new("<default case>"), DEFAULT_CASE, overrides)
+    }
+
+    /// The case as run, defaults filled in, as TOML.
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        toml::to_string_pretty(self)
+    }
+
+    /// The undrained strength of the first Tresca material: the c of q/c.
+    pub fn cohesion(&self) -> Option<f64> {
+        self.materials.iter().find_map(MaterialEntry::cohesion)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Case, InputError> {
+        Case::parse(Path::new("c.toml"), text, &[])
+    }
+
+    #[test]
+    fn the_default_case_parses_and_takes_overrides() {
+        let c = Case::default_case(&[]).unwrap();
+        assert_eq!(c.particles.per_cell, 4);
+        assert!(c.solver.evs);
+        assert_eq!(c.reference, Some(Reference::Prandtl));
+        let c = Case::default_case(&["solver.evs=false".into(), "particles.per_cell=1".into()])
+            .unwrap();
+        assert!(!c.solver.evs);
+        assert_eq!(c.particles.per_cell, 1);
+        // the case as run parses back to the same thing
+        let again = parse(&c.to_toml().unwrap()).unwrap();
+        assert_eq!(again.to_toml().unwrap(), c.to_toml().unwrap());
+    }
+
+    #[test]
+    fn bad_cases_name_the_line_and_the_key() {
+        let base = DEFAULT_CASE;
+        let e = parse(&base.replace("nu = 0.495", "nu = 0.5"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("c.toml: line 24: materials[0].nu") && e.contains("0.5"),
+            "{e}"
+        );
+        let e = parse(&base.replace("E = 200e6", "E = -1.0"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("materials[0].E"), "{e}");
+        let e = parse(&base.replace("courant = 0.9", "courant = 1.5"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("solver.courant") && e.contains("unstable"),
+            "{e}"
+        );
+        let e = parse(&base.replace("[solver]", "[solver]\nbogus = 3"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("unknown field `bogus`") && e.contains("line"),
+            "{e}"
+        );
+        let e = parse(&base.replace("evs = true", "evs = \"yes\""))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line") && e.contains("bool"), "{e}");
+        // a key of another model, on the line it is on
+        let e = parse(&base.replace("model = \"tresca\"", "model = \"elastic\""))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("line 26: materials[0].cohesion") && e.contains("unknown field `cohesion`"),
+            "{e}"
+        );
+        let e = Case::default_case(&["solver.courant=2".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("courant"), "{e}");
+        assert!(!e.contains('\n'));
+    }
+}

@@ -1,0 +1,235 @@
+//! From a case to what the solver takes: the mesh and its groups resolved,
+//! particles seeded, materials built, and the plain settings of the
+//! formulation, the driver and the loading.
+
+use super::Case;
+use crate::error::InputError;
+use crate::material::{AnyModel, Material};
+use crate::mesh::{CellKind, Mesh, gmsh};
+use crate::seed;
+use crate::solver::{
+    DynamicRelaxation, Explicit, Formulation, Gravity, Loading, Mode, Problem, Solver, SurfaceLoad,
+};
+use std::path::Path;
+
+/// Dynamic relaxation's settings, as the case gives them.
+#[derive(Clone, Debug)]
+pub struct Relaxation {
+    pub courant: f64,
+    pub adaptive_damping: bool,
+    /// Local damping alpha.
+    pub damping: f64,
+    pub force_tolerance: f64,
+    pub energy_tolerance: f64,
+    pub max_steps: usize,
+}
+
+/// A case, ready to solve.
+pub struct Setup {
+    pub problem: Problem<AnyModel>,
+    pub formulation: Formulation,
+    pub relaxation: Relaxation,
+    pub loading: Loading,
+}
+
+impl Setup {
+    /// The solver and dynamic relaxation for a case whose materials are all
+    /// of model `M` (panics otherwise: for tests and benchmarks, which know).
+    pub fn build<M, const NODES: usize>(self) -> (Solver<M, NODES>, DynamicRelaxation)
+    where
+        M: Material + TryFrom<AnyModel>,
+    {
+        let Setup {
+            mut problem,
+            formulation,
+            relaxation: r,
+            ..
+        } = self;
+        let materials: Vec<M> = std::mem::take(&mut problem.materials)
+            .into_iter()
+            .map(|m| M::try_from(m).ok().expect("every material of this model"))
+            .collect();
+        let s = Solver::new(problem.with_materials(materials), formulation)
+            .expect("a solver for the case");
+        let driver = r.driver(&s);
+        (s, driver)
+    }
+}
+
+impl Relaxation {
+    /// The driver, with its time step for `s`.
+    pub fn driver<M: Material, const NODES: usize>(
+        &self,
+        s: &Solver<M, NODES>,
+    ) -> DynamicRelaxation {
+        DynamicRelaxation {
+            explicit: Explicit::new(s, self.courant, self.adaptive_damping, self.damping),
+            force_tolerance: self.force_tolerance,
+            energy_tolerance: self.energy_tolerance,
+            max_steps: self.max_steps,
+        }
+    }
+}
+
+/// The mesh of a case.
+pub fn mesh(case: &Case, case_file: &Path) -> Result<Mesh, InputError> {
+    match (&case.mesh.file, &case.mesh.block) {
+        (Some(f), _) => Ok(gmsh::read(f)?.0),
+        (None, Some(b)) => b
+            .mesh()
+            .map_err(|w| InputError::at(case_file, "mesh.block", w)),
+        (None, None) => Err(InputError::at(case_file, "mesh", "no mesh given")),
+    }
+}
+
+/// The case's mesh and particles, with every group the case names checked
+/// against the mesh, and the solver's settings.
+pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
+    let mesh = mesh(case, case_file)?;
+    let bad = |place: &str, what: String| InputError::at(case_file, place, what);
+    let groups: Vec<String> = mesh
+        .group_names()
+        .iter()
+        .map(|g| format!("{} ({}D)", g.1, g.0))
+        .collect();
+    let known = || {
+        if groups.is_empty() {
+            "it has no physical groups".to_string()
+        } else {
+            format!("it has {}", groups.join(", "))
+        }
+    };
+    // Materials by 2D group; a cell gets one material.
+    let mut density = vec![0.0; mesh.n_cells()];
+    let mut material = vec![u16::MAX; mesh.n_cells()];
+    for (i, m) in case.materials.iter().enumerate() {
+        let set = mesh.cell_set(&m.group).ok_or_else(|| {
+            bad(
+                &format!("materials[{i}].group"),
+                format!("no 2D group {:?} in the mesh; {}", m.group, known()),
+            )
+        })?;
+        for &c in &set.cells {
+            if material[c as usize] != u16::MAX {
+                let other = &case.materials[material[c as usize] as usize].group;
+                return Err(bad(
+                    &format!("materials[{i}].group"),
+                    format!(
+                        "groups {other:?} and {:?} overlap: a cell can hold one material",
+                        m.group
+                    ),
+                ));
+            }
+            material[c as usize] = i as u16;
+            density[c as usize] = m.density;
+        }
+    }
+    let mut fixities = Vec::new();
+    for (i, f) in case.fixities.iter().enumerate() {
+        let nodes = mesh.group_nodes(&f.group).ok_or_else(|| {
+            bad(
+                &format!("fixities[{i}].group"),
+                format!("no group {:?} in the mesh; {}", f.group, known()),
+            )
+        })?;
+        fixities.push((nodes, f.x, f.y));
+    }
+    let load = match &case.load {
+        None => None,
+        Some(l) => {
+            let set = mesh.edge_set(&l.group).ok_or_else(|| {
+                bad(
+                    "load.group",
+                    format!("no 1D group {:?} in the mesh; {}", l.group, known()),
+                )
+            })?;
+            Some(SurfaceLoad {
+                edges: set.edges.clone(),
+                on: l.on,
+                name: l.group.clone(),
+            })
+        }
+    };
+    let particles = seed::seed(
+        &mesh,
+        case.particles.placement,
+        case.particles.per_cell,
+        &density,
+        &material,
+    )
+    .map_err(|w| bad("particles.per_cell", w))?;
+    let materials: Vec<AnyModel> = case
+        .materials
+        .iter()
+        .map(|m| m.model.build().expect("validated with the case"))
+        .collect();
+    let mut problem = Problem::new(mesh, particles, materials);
+    for (nodes, x, y) in fixities {
+        problem.fix(&nodes, x, y);
+    }
+    problem.gravity = case.gravity.enabled.then_some(Gravity {
+        g: case.gravity.g,
+        initial_stress: case.gravity.initial_stress,
+    });
+    problem.load = load;
+    problem.monitor = case.monitor.point;
+    let s = &case.solver;
+    Ok(Setup {
+        problem,
+        formulation: Formulation {
+            mode: s.mode,
+            evs: s.evs,
+        },
+        relaxation: Relaxation {
+            courant: s.courant,
+            adaptive_damping: s.adaptive_damping,
+            damping: s.damping,
+            force_tolerance: s.force_tolerance,
+            energy_tolerance: s.energy_tolerance,
+            max_steps: s.max_steps_per_load_step,
+        },
+        loading: Loading {
+            gravity: case.gravity.enabled,
+            increment: case.load.as_ref().map_or(0.0, |l| l.increment),
+            max_pressure: case.load.as_ref().map_or(0.0, |l| l.max),
+            max_settlement: case.stop.max_settlement,
+        },
+    })
+}
+
+/// What a case does that a user should hear about before trusting it.
+pub fn warnings(case: &Case, mesh: &Mesh, materials: &[AnyModel]) -> Vec<String> {
+    let mut w = mesh.warnings.clone();
+    if case.particles.per_cell == 1 && mesh.count(CellKind::Quad4) > 0 {
+        w.push(
+            "1 particle per quad integrates each quad at one point: its hourglass modes have no stiffness \
+             (on the 0.5 m footing the run stops near q/c = 3.6, far below pi + 2); use 4 or more particles per quad, or triangles"
+                .into(),
+        );
+    }
+    if !case.solver.evs && materials.iter().any(|m| m.elastic().nu > 0.45) {
+        w.push("nu > 0.45 without enhanced volumetric strain: low-order cells lock (too stiff); set solver.evs = true".into());
+    }
+    if case.solver.mode == Mode::Large && case.load.is_some() {
+        let top = mesh.bounding_box()[3];
+        let soil_top = case
+            .materials
+            .iter()
+            .filter_map(|m| mesh.group_nodes(&m.group))
+            .flatten()
+            .map(|n| mesh.nodes[n as usize][1])
+            .fold(f64::NEG_INFINITY, f64::max);
+        if soil_top >= top {
+            w.push("large deformation with no empty cells above the material: heaving particles will leave the mesh; add an air layer (mesh.block.air, or empty cells in Gmsh)".into());
+        }
+    }
+    if case.solver.adaptive_damping
+        && case.solver.damping != super::SolverOptions::default().damping
+    {
+        w.push(format!(
+            "solver.damping = {} is not used: solver.adaptive_damping replaces the local damping",
+            case.solver.damping
+        ));
+    }
+    w
+}

@@ -1,0 +1,270 @@
+//! Checks of a parsed case, each naming the key and its line: the line
+//! comes from the key's span in the TOML document.
+
+use super::{Case, PARTICLE_FIELDS};
+use crate::error::InputError;
+use std::path::Path;
+
+/// A step along a key path: a table key or an array index.
+#[derive(Clone, Copy, Debug)]
+pub enum At<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+/// `materials[0].nu`
+fn dotted(path: &[At]) -> String {
+    let mut s = String::new();
+    for p in path {
+        match p {
+            At::Key(k) if s.is_empty() => s.push_str(k),
+            At::Key(k) => {
+                s.push('.');
+                s.push_str(k);
+            }
+            At::Index(i) => s.push_str(&format!("[{i}]")),
+        }
+    }
+    s
+}
+
+type Span = Option<std::ops::Range<usize>>;
+
+/// The line of the key at `path` in `text`, from toml_edit's spans; a key
+/// the text does not hold (a default) gets its table's line.
+pub fn line_of(text: &str, path: &[At]) -> Option<usize> {
+    let doc = toml_edit::ImDocument::parse(text).ok()?;
+    let span = in_table(doc.as_table(), path, None)?;
+    Some(text[..span.start.min(text.len())].matches('\n').count() + 1)
+}
+
+fn in_table(t: &dyn toml_edit::TableLike, path: &[At], best: Span) -> Span {
+    let Some((At::Key(k), rest)) = path.split_first() else {
+        return best;
+    };
+    match t.get_key_value(k) {
+        Some((key, value)) => in_item(value, rest, key.span().or(best)),
+        None => best,
+    }
+}
+
+fn in_item(item: &toml_edit::Item, path: &[At], best: Span) -> Span {
+    let Some((first, rest)) = path.split_first() else {
+        return best;
+    };
+    match (*first, item) {
+        (At::Index(i), toml_edit::Item::ArrayOfTables(a)) => match a.get(i) {
+            Some(t) => in_table(t, rest, t.span().or(best)),
+            None => best,
+        },
+        (At::Index(i), toml_edit::Item::Value(toml_edit::Value::Array(a))) => {
+            a.get(i).and_then(|v| v.span()).or(best)
+        }
+        (At::Key(_), _) => match item.as_table_like() {
+            Some(t) => in_table(t, path, best),
+            None => best,
+        },
+        _ => best,
+    }
+}
+
+/// An error at `path`: `file: line N: path: what`.
+pub fn at(file: &Path, text: &str, path: &[At], what: impl Into<String>) -> InputError {
+    let place = match line_of(text, path) {
+        Some(l) => format!("line {l}: {}", dotted(path)),
+        None => dotted(path),
+    };
+    InputError::at(file, place, what)
+}
+
+/// A TOML or schema error as one line naming its line and key. Errors of a
+/// material's model keys come without a span (the keys are flattened): their
+/// line is found from the key named in the message.
+pub fn toml_error(
+    file: &Path,
+    text: &str,
+    e: &toml::de::Error,
+    overrides: Option<&str>,
+) -> InputError {
+    let what = e.message().trim().to_string();
+    let mut place = e.span().map(|s| {
+        let start = s.start.min(text.len());
+        let line = text[..start].matches('\n').count() + 1;
+        // Name the key too: the `key =` on that line, in its [section].
+        let src = text.lines().nth(line - 1).unwrap_or("");
+        let section = text[..start]
+            .lines()
+            .rev()
+            .map(str::trim)
+            .find(|l| l.starts_with('['))
+            .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+        match (src.split_once('='), section) {
+            (Some((k, _)), Some(sec)) if !src.trim_start().starts_with('[') => {
+                format!("line {line}: {sec}.{}", k.trim())
+            }
+            (Some((k, _)), None) => format!("line {line}: {}", k.trim()),
+            // a table's own fault (a missing key): name the table, and which
+            _ => match src
+                .trim()
+                .strip_prefix("[[")
+                .and_then(|t| t.strip_suffix("]]"))
+            {
+                Some(name) => {
+                    let header = format!("[[{}]]", name.trim());
+                    let index = text
+                        .lines()
+                        .take(line - 1)
+                        .filter(|l| l.trim() == header)
+                        .count();
+                    format!("line {line}: {}[{index}]", name.trim())
+                }
+                None => format!("line {line}"),
+            },
+        }
+    });
+    // "unknown field `x`" in a [[materials]] table: find which, and its line
+    if let Some(key) = what
+        .strip_prefix("unknown field `")
+        .and_then(|r| r.split('`').next())
+        && let Ok(doc) = toml_edit::ImDocument::parse(text)
+        && let Some(mats) = doc.get("materials").and_then(|m| m.as_array_of_tables())
+        && let Some(i) = mats.iter().position(|t| t.contains_key(key))
+    {
+        let path = [At::Key("materials"), At::Index(i), At::Key(key)];
+        place = Some(match line_of(text, &path) {
+            Some(l) => format!("line {l}: {}", dotted(&path)),
+            None => dotted(&path),
+        });
+    }
+    if let Some(o) = overrides {
+        place = Some(match place {
+            Some(p) => format!("{p} (after --set {o})"),
+            None => format!("after --set {o}"),
+        });
+    }
+    InputError {
+        file: file.to_path_buf(),
+        place,
+        what,
+    }
+}
+
+impl Case {
+    /// Every value within its range, each material's keys by its model.
+    pub(super) fn validate(&self, file: &Path, text: &str) -> Result<(), InputError> {
+        let bad = |path: &[At], what: String| Err(at(file, text, path, what));
+        let key = |section: &'static str, k: &'static str| [At::Key(section), At::Key(k)];
+        match (&self.mesh.file, &self.mesh.block) {
+            (Some(_), Some(_)) => {
+                return bad(
+                    &key("mesh", "file"),
+                    "give either mesh.file or mesh.block, not both".into(),
+                );
+            }
+            (None, None) => {
+                return bad(&[At::Key("mesh")], "give mesh.file or mesh.block".into());
+            }
+            _ => {}
+        }
+        if self.materials.is_empty() {
+            return bad(
+                &[At::Key("materials")],
+                "no materials: add a [[materials]] table".into(),
+            );
+        }
+        for (i, m) in self.materials.iter().enumerate() {
+            let path = |k| [At::Key("materials"), At::Index(i), At::Key(k)];
+            if !(m.density > 0.0 && m.density.is_finite()) {
+                return bad(
+                    &path("density"),
+                    format!("density = {} must be positive", m.density),
+                );
+            }
+            if let Err((k, what)) = m.model.build() {
+                return bad(&path(k), what);
+            }
+        }
+        let s = &self.solver;
+        if !(s.courant > 0.0 && s.courant <= 1.0) {
+            return bad(
+                &key("solver", "courant"),
+                format!(
+                    "courant = {} must be in (0, 1]: above 1 the explicit scheme is unstable",
+                    s.courant
+                ),
+            );
+        }
+        if !(0.0..1.0).contains(&s.damping) {
+            return bad(
+                &key("solver", "damping"),
+                format!("damping = {} must be in [0, 1)", s.damping),
+            );
+        }
+        for (k, v) in [
+            ("force_tolerance", s.force_tolerance),
+            ("energy_tolerance", s.energy_tolerance),
+        ] {
+            if !(v > 0.0 && v < 1.0) {
+                return bad(&key("solver", k), format!("{k} = {v} must be in (0, 1)"));
+            }
+        }
+        if s.max_steps_per_load_step == 0 {
+            return bad(
+                &key("solver", "max_steps_per_load_step"),
+                "must be at least 1".into(),
+            );
+        }
+        if let Some(l) = &self.load {
+            if !(l.increment > 0.0 && l.increment.is_finite()) {
+                return bad(
+                    &key("load", "increment"),
+                    format!("increment = {} must be positive", l.increment),
+                );
+            }
+            if !(l.max >= l.increment && l.max.is_finite()) {
+                return bad(
+                    &key("load", "max"),
+                    format!("max = {} must be at least the increment", l.max),
+                );
+            }
+            if l.max / l.increment > 1e6 {
+                return bad(&key("load", "max"), "more than a million load steps".into());
+            }
+        }
+        if self.gravity.enabled && !(self.gravity.g > 0.0 && self.gravity.g.is_finite()) {
+            return bad(
+                &key("gravity", "g"),
+                format!("g = {} must be positive", self.gravity.g),
+            );
+        }
+        if let Some(m) = self.stop.max_settlement
+            && !(m > 0.0)
+        {
+            return bad(
+                &key("stop", "max_settlement"),
+                format!("max_settlement = {m} must be positive"),
+            );
+        }
+        for f in &self.output.fields {
+            if !PARTICLE_FIELDS.contains(&f.as_str()) {
+                return bad(
+                    &key("output", "fields"),
+                    format!(
+                        "unknown field {f:?}; fields are {}",
+                        PARTICLE_FIELDS.join(", ")
+                    ),
+                );
+            }
+        }
+        if self.particles.per_cell == 0 {
+            return bad(&key("particles", "per_cell"), "must be at least 1".into());
+        }
+        if self.reference.is_some() && self.cohesion().is_none() {
+            return bad(
+                &[At::Key("reference")],
+                "a reference answer in q/c needs a tresca material, for its c".into(),
+            );
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,164 @@
+//! What is particular to the strip footing benchmark: Prandtl's collapse
+//! pressure q_u = (pi + 2) c on undrained (Tresca) clay, the two ultimate
+//! loads of the benchmark read off the load-displacement curve, and the stop
+//! soon after the collapse. Everything else in `mpm` is problem-agnostic.
+
+use crate::solver::loading::{Control, StepRecord, StopReason};
+use serde::{Deserialize, Serialize};
+
+/// Prandtl's bearing capacity factor N_c of a smooth or rough strip footing
+/// on Tresca soil: q_u / c = pi + 2.
+pub const PI_PLUS_2: f64 = std::f64::consts::PI + 2.0;
+
+/// A closed-form answer a case can name (`reference = "prandtl"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Reference {
+    /// A strip footing on Tresca clay: q_u / c = pi + 2, c the undrained
+    /// strength of the loaded material.
+    Prandtl,
+}
+
+impl Reference {
+    /// The collapse pressure over c.
+    pub fn qu_over_c(self) -> f64 {
+        match self {
+            Reference::Prandtl => PI_PLUS_2,
+        }
+    }
+
+    pub fn describe(self) -> &'static str {
+        match self {
+            Reference::Prandtl => "pi + 2",
+        }
+    }
+}
+
+/// The two ultimate loads of the benchmark (its section 3).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Ultimate {
+    /// First pressure where ds/dq exceeds `factor` times its initial value.
+    pub tangent: Option<f64>,
+    /// Last pressure whose load step converged.
+    pub convergence: Option<f64>,
+}
+
+/// Tangent slope ratio defining the tangent ultimate load.
+pub const TANGENT_FACTOR: f64 = 100.0;
+
+/// Both ultimate loads of a load-displacement curve (the self-weight stage,
+/// load step 0, is left out).
+pub fn ultimate(records: &[StepRecord]) -> Ultimate {
+    let steps: Vec<&StepRecord> = records.iter().filter(|r| r.load_step > 0).collect();
+    let mut out = Ultimate {
+        convergence: steps
+            .iter()
+            .filter(|r| r.converged)
+            .map(|r| r.pressure)
+            .next_back(),
+        ..Default::default()
+    };
+    let (mut q0, mut s0) = (0.0, 0.0);
+    let mut initial = None;
+    for r in steps {
+        let slope = (r.settlement - s0) / (r.pressure - q0);
+        match initial {
+            None => initial = Some(slope),
+            Some(i) if slope > TANGENT_FACTOR * i && i > 0.0 => {
+                out.tangent = Some(r.pressure);
+                break;
+            }
+            _ => {}
+        }
+        q0 = r.pressure;
+        s0 = r.settlement;
+    }
+    out
+}
+
+/// Stop `after` load steps past the tangent collapse: the answer is known,
+/// and the run past it (most of its time steps) is skipped.
+pub fn stop_after_collapse(records: &[StepRecord], after: Option<usize>) -> Control {
+    if let Some(after) = after
+        && let Some(q) = ultimate(records).tangent
+        && records.iter().filter(|r| r.pressure > q).count() >= after
+    {
+        return Control::Stop(StopReason::Collapse { pressure: q });
+    }
+    Control::Continue
+}
+
+/// "q/c = 5.3800 (+4.64% against pi + 2)", or the pressure alone.
+pub fn describe_load(
+    q: Option<f64>,
+    cohesion: Option<f64>,
+    reference: Option<Reference>,
+) -> String {
+    match (q, cohesion) {
+        (None, _) => "not reached".into(),
+        (Some(q), None) => format!("{:.1} kPa", q / 1e3),
+        (Some(q), Some(c)) => {
+            let mut s = format!("{:.1} kPa, q/c = {:.4}", q / 1e3, q / c);
+            if let Some(r) = reference {
+                s.push_str(&format!(
+                    " ({:+.2}% against {})",
+                    100.0 * (q / c / r.qu_over_c() - 1.0),
+                    r.describe()
+                ));
+            }
+            s
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rec(k: usize, q: f64, s: f64, ok: bool) -> StepRecord {
+        StepRecord {
+            load_step: k,
+            pressure: q,
+            settlement: s,
+            converged: ok,
+            time_steps: 1,
+            force_error: 0.0,
+            energy_error: 0.0,
+        }
+    }
+
+    #[test]
+    fn ultimate_loads_from_a_curve() {
+        // linear at 1e-6 m/Pa up to 10 steps, then 200 times softer
+        let mut r = vec![rec(0, 0.0, 0.0, true)];
+        let mut s = 0.0;
+        for k in 1..=15 {
+            s += if k <= 10 { 2e-3 } else { 0.4 };
+            r.push(rec(k, 2e3 * k as f64, s, k < 14));
+        }
+        let u = ultimate(&r);
+        assert_eq!(u.tangent, Some(22e3));
+        assert_eq!(u.convergence, Some(26e3));
+        assert_eq!(stop_after_collapse(&r[..13], Some(2)), Control::Continue);
+        assert_eq!(
+            stop_after_collapse(&r[..14], Some(2)),
+            Control::Stop(StopReason::Collapse { pressure: 22e3 })
+        );
+        assert_eq!(stop_after_collapse(&r, None), Control::Continue);
+    }
+
+    #[test]
+    fn loads_are_described_against_the_reference_when_there_is_one() {
+        let q = Some(538e3);
+        assert_eq!(
+            describe_load(q, Some(100e3), Some(Reference::Prandtl)),
+            "538.0 kPa, q/c = 5.3800 (+4.64% against pi + 2)"
+        );
+        assert_eq!(
+            describe_load(q, Some(100e3), None),
+            "538.0 kPa, q/c = 5.3800"
+        );
+        assert_eq!(describe_load(q, None, None), "538.0 kPa");
+        assert_eq!(describe_load(None, None, None), "not reached");
+    }
+}

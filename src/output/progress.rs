@@ -1,0 +1,62 @@
+//! The progress line on the terminal: one line rewritten in place, or a
+//! line every ten load steps when stderr is not a terminal.
+
+use crate::solver::StepRecord;
+use std::io::{self, Write};
+use std::time::Instant;
+
+pub struct Progress {
+    pub on: bool,
+    started: Instant,
+    /// Load steps in the whole run, for the time estimate.
+    pub planned_steps: usize,
+}
+
+impl Progress {
+    pub fn new(on: bool, planned_steps: usize) -> Self {
+        Progress {
+            on,
+            started: Instant::now(),
+            planned_steps: planned_steps.max(1),
+        }
+    }
+
+    /// Show a load step; `cohesion` gives q/c (NaN for none).
+    pub fn show(&self, r: &StepRecord, cohesion: f64) {
+        if !self.on {
+            return;
+        }
+        let done = r.load_step.max(1);
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let left = elapsed / done as f64 * self.planned_steps.saturating_sub(done) as f64;
+        let ratio = if cohesion.is_finite() {
+            format!("  q/c = {:>6.3}", r.pressure / cohesion)
+        } else {
+            String::new()
+        };
+        let line = format!(
+            "load step {:>4}/{}  q = {:>7.1} kPa{ratio}  settlement {:>8.4} m  {:>6} steps{}  {:>6.1} s, at most {:.0} s left",
+            r.load_step,
+            self.planned_steps,
+            r.pressure / 1e3,
+            r.settlement,
+            r.time_steps,
+            if r.converged { "" } else { " (not converged)" },
+            elapsed,
+            left
+        );
+        let mut e = io::stderr();
+        if io::IsTerminal::is_terminal(&e) {
+            let _ = write!(e, "\r{line}\x1b[K");
+        } else if r.load_step.is_multiple_of(10) || !r.converged {
+            let _ = writeln!(e, "{line}");
+        }
+    }
+
+    /// End the progress line.
+    pub fn finish(&self) {
+        if self.on && io::IsTerminal::is_terminal(&io::stderr()) {
+            eprintln!();
+        }
+    }
+}

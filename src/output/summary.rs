@@ -1,0 +1,89 @@
+//! `summary.json` and the lines `mpm run` ends with.
+
+use crate::footing::{Reference, describe_load};
+use crate::solver::StopReason;
+use serde::Serialize;
+
+/// `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub title: String,
+    pub case: String,
+    pub cells: usize,
+    pub nodes: usize,
+    pub cell_type: String,
+    pub particles: usize,
+    pub particles_per_cell: usize,
+    /// The explicit time step, s.
+    pub dt: Option<f64>,
+    /// The c of q/c: the undrained strength of the first Tresca material.
+    pub cohesion: Option<f64>,
+    /// The closed form the case names.
+    pub reference: Option<Reference>,
+    /// q_u (tangent) / c: the headline figure.
+    pub qu_over_c: Option<f64>,
+    /// Relative error of `qu_over_c` against the reference.
+    pub qu_error: Option<f64>,
+    pub qu_tangent_kpa: Option<f64>,
+    pub qu_convergence_kpa: Option<f64>,
+    pub qu_convergence_over_c: Option<f64>,
+    pub settlement_m: f64,
+    /// Index of the monitored particle in the particle frames.
+    pub monitor_particle: usize,
+    pub load_steps: usize,
+    pub time_steps: u64,
+    /// Times the particles were put back in cell order in memory.
+    pub particle_reorders: u64,
+    pub wall_seconds: f64,
+    pub particle_steps_per_second: f64,
+    pub output_seconds: f64,
+    pub stop: StopReason,
+    pub threads: usize,
+    /// Things about the case a user should know (e.g. hourglass-prone integration).
+    pub warnings: Vec<String>,
+}
+
+impl Summary {
+    /// The lines printed at the end of a run.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        let q =
+            |kpa: Option<f64>| describe_load(kpa.map(|q| q * 1e3), self.cohesion, self.reference);
+        s.push_str(&format!(
+            "ultimate load q_u (tangent, ds/dq > 100x initial): {}\n",
+            q(self.qu_tangent_kpa)
+        ));
+        s.push_str(&format!(
+            "ultimate load q_u (last converged step):        {}\n",
+            q(self.qu_convergence_kpa)
+        ));
+        s.push_str(&format!(
+            "settlement at the monitored point: {:.4} m\n",
+            self.settlement_m
+        ));
+        let stop = match &self.stop {
+            StopReason::MaxLoad => "the maximum load was reached".to_string(),
+            StopReason::NotConverged { pressure } => format!(
+                "the load step at {:.1} kPa did not converge",
+                pressure / 1e3
+            ),
+            StopReason::Settlement { limit } => format!("the settlement passed {limit} m"),
+            StopReason::GravityNotConverged => "the self-weight stage did not converge".into(),
+            StopReason::Error { message } => format!("error: {message}"),
+            StopReason::Interrupted => "interrupted".into(),
+            StopReason::Collapse { pressure } => format!(
+                "the tangent collapse at {:.1} kPa was found (stop.steps_after_collapse)",
+                pressure / 1e3
+            ),
+        };
+        s.push_str(&format!("stopped because {stop}\n"));
+        let dt = self
+            .dt
+            .map_or(String::new(), |dt| format!(" (dt {dt:.3e} s)"));
+        s.push_str(&format!(
+            "{} load steps, {} time steps{dt}, {} particles, {:.2} s wall, {:.2e} particle-steps/s\n",
+            self.load_steps, self.time_steps, self.particles, self.wall_seconds, self.particle_steps_per_second
+        ));
+        s
+    }
+}

@@ -1,0 +1,238 @@
+//! `mpm run`: a case from file to output folder. Sets the case up, picks the
+//! solver's cell size and material at compile time, runs the loading with
+//! dynamic relaxation, and writes the summary.
+
+use crate::case::Case;
+use crate::case::problem::{Relaxation, Setup, setup, warnings};
+use crate::error::InputError;
+use crate::footing;
+use crate::material::{Material, MaterialJob, with_materials};
+use crate::mesh::CellKind;
+use crate::output::folder::{Frames, RunFolder};
+use crate::output::progress::Progress;
+use crate::output::summary::Summary;
+use crate::output::vtk::write_atomic;
+use crate::solver::Solver;
+use crate::solver::loading::{self, Control, Observer, StepRecord, View};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Set by the signal handler; a run asks it during and after each load step.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Where a run writes and what it says on the way.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    pub out: PathBuf,
+    pub progress: bool,
+}
+
+/// Errors of a run: bad input (before anything ran) or output trouble.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// Said once: the io error is part of the message, not a source to chain.
+    #[error("{path}: {error}")]
+    Output {
+        path: PathBuf,
+        error: std::io::Error,
+    },
+}
+
+fn output_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError {
+    let path = path.to_path_buf();
+    move |error| RunError::Output { path, error }
+}
+
+/// Run a case to its end, writing into `opts.out`.
+pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, RunError> {
+    // The solve runs on a thread of its own pool: a parallel loop then starts
+    // where it is, instead of being handed across from an outside thread and
+    // waited for (two context switches per loop, most of a small case's time),
+    // and a pool of one runs every loop inline.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(case.solver.threads)
+        .build()
+        .map_err(|e| InputError::new(case_file, format!("solver.threads: {e}")))?;
+    pool.install(|| {
+        crate::solver::par::with_awake_pool(|| {
+            let Setup {
+                mut problem,
+                formulation,
+                relaxation,
+                loading,
+            } = setup(case, case_file)?;
+            let warned = warnings(case, &problem.mesh, &problem.materials);
+            if opts.progress {
+                for w in &warned {
+                    eprintln!("warning: {w}");
+                }
+            }
+            let materials = std::mem::take(&mut problem.materials);
+            with_materials(
+                materials,
+                Job {
+                    problem,
+                    formulation,
+                    relaxation,
+                    loading,
+                    case,
+                    case_file,
+                    opts,
+                    warnings: warned,
+                },
+            )
+        })
+    })
+}
+
+/// The rest of a run, once the material model is known.
+struct Job<'a> {
+    problem: crate::solver::Problem<crate::material::AnyModel>,
+    formulation: crate::solver::Formulation,
+    relaxation: Relaxation,
+    loading: loading::Loading,
+    case: &'a Case,
+    case_file: &'a Path,
+    opts: &'a RunOptions,
+    warnings: Vec<String>,
+}
+
+impl MaterialJob for Job<'_> {
+    type Output = Result<Summary, RunError>;
+    fn run<M: Material>(self, materials: Vec<M>) -> Self::Output {
+        // Monomorphise for the cell size too: triangle meshes run 3 nodes per cell.
+        if self.problem.mesh.uniform_kind() == Some(CellKind::Tri3) {
+            self.go::<M, 3>(materials)
+        } else {
+            self.go::<M, 4>(materials)
+        }
+    }
+}
+
+/// The run's observer: the output folder, the interrupt flag, and the
+/// footing benchmark's stop after the collapse.
+struct Watch<'a> {
+    folder: &'a mut RunFolder,
+    steps_after_collapse: Option<usize>,
+}
+
+impl Observer for Watch<'_> {
+    fn load_step(&mut self, view: &View, records: &[StepRecord]) -> std::io::Result<Control> {
+        self.folder
+            .record(view, records.last().expect("this step's record"))?;
+        Ok(footing::stop_after_collapse(
+            records,
+            self.steps_after_collapse,
+        ))
+    }
+
+    fn interrupted(&self) -> bool {
+        INTERRUPTED.load(Ordering::Relaxed)
+    }
+}
+
+impl Job<'_> {
+    fn go<M: Material, const NODES: usize>(self, materials: Vec<M>) -> Result<Summary, RunError> {
+        let Job {
+            problem,
+            formulation,
+            relaxation: r,
+            loading,
+            case,
+            case_file,
+            opts,
+            warnings,
+        } = self;
+        let cohesion = case.cohesion();
+        let cell_type = match problem.mesh.uniform_kind() {
+            Some(CellKind::Tri3) => "tri3",
+            Some(CellKind::Quad4) => "quad4",
+            None => "mixed",
+        };
+        let (cells, nodes) = (problem.mesh.n_cells(), problem.mesh.n_nodes());
+        let mut solver = Solver::<M, NODES>::new(problem.with_materials(materials), formulation)
+            .map_err(|e| InputError::new(case_file, e.to_string()))?;
+        let mut driver = r.driver(&solver);
+        let frames = Frames {
+            every: case.output.every,
+            particles: case.output.particles,
+            grid: case.output.grid,
+            fields: case.output.fields.clone(),
+            materials: case.materials.iter().map(|m| m.group.clone()).collect(),
+        };
+        let mut folder = RunFolder::new(
+            &opts.out,
+            frames,
+            cohesion.unwrap_or(f64::NAN),
+            Progress::new(opts.progress, loading.steps()),
+        )
+        .map_err(output_error(&opts.out))?;
+        let case_copy = opts.out.join("case.toml");
+        let text = case.to_toml().map_err(|e| {
+            InputError::new(case_file, format!("cannot write the case as run: {e}"))
+        })?;
+        write_atomic(&case_copy, |w| w.write_all(text.as_bytes()))
+            .map_err(output_error(&case_copy))?;
+        let start = Instant::now();
+        let (records, stop) = loading::run(
+            &mut solver,
+            &mut driver,
+            &loading,
+            &mut Watch {
+                folder: &mut folder,
+                steps_after_collapse: case.stop.steps_after_collapse,
+            },
+        )
+        .map_err(output_error(&opts.out))?;
+        let wall = start.elapsed().as_secs_f64();
+        folder.progress.finish();
+        // The last frame, whatever stopped the run.
+        let last = records.last().map_or(0, |r| r.load_step);
+        let eps_p = || solver.plastic_strain();
+        let view = solver.view(Some(&driver.explicit.velocity), &eps_p);
+        folder.frame(&view, last).map_err(output_error(&opts.out))?;
+        let ultimate = footing::ultimate(&records);
+        let over_c = |q: Option<f64>| q.zip(cohesion).map(|(q, c)| q / c);
+        let qu_over_c = over_c(ultimate.tangent);
+        let compute = (wall - folder.write_seconds).max(1e-9);
+        let steps = solver.steps;
+        let summary = Summary {
+            title: case.title.clone(),
+            case: case_file.display().to_string(),
+            cells,
+            nodes,
+            cell_type: cell_type.into(),
+            particles: solver.particles.len(),
+            particles_per_cell: case.particles.per_cell,
+            dt: Some(driver.explicit.dt),
+            cohesion,
+            reference: case.reference,
+            qu_over_c,
+            qu_error: qu_over_c
+                .zip(case.reference)
+                .map(|(r, reference)| r / reference.qu_over_c() - 1.0),
+            qu_tangent_kpa: ultimate.tangent.map(|q| q / 1e3),
+            qu_convergence_kpa: ultimate.convergence.map(|q| q / 1e3),
+            qu_convergence_over_c: over_c(ultimate.convergence),
+            settlement_m: records.last().map_or(0.0, |r| r.settlement),
+            monitor_particle: solver.particles.id[solver.monitor] as usize,
+            load_steps: records.iter().filter(|r| r.load_step > 0).count(),
+            time_steps: steps,
+            particle_reorders: solver.reorder.count,
+            wall_seconds: wall,
+            particle_steps_per_second: steps as f64 * solver.particles.len() as f64 / compute,
+            output_seconds: folder.write_seconds,
+            stop,
+            threads: rayon::current_num_threads(),
+            warnings,
+        };
+        let path = opts.out.join("summary.json");
+        let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+        write_atomic(&path, |w| w.write_all(json.as_bytes())).map_err(output_error(&path))?;
+        Ok(summary)
+    }
+}

@@ -1,0 +1,216 @@
+//! External forces: self-weight, and a surface pressure carried either by
+//! the particles nearest the loaded edge or by its nodes.
+
+use super::problem::{LoadOn, SurfaceLoad};
+use super::{SetupError, SolveError, Solver, locate};
+use crate::material::Material;
+
+/// A particle carrying part of a surface pressure. The force acts at the
+/// point of the boundary the particle stands for (its position plus its
+/// offset to the loaded edge), so the load stays on the surface as in FEM,
+/// and moves with the particle.
+#[derive(Clone, Debug)]
+pub struct LoadPoint {
+    pub particle: u32,
+    /// Force per unit pressure, N/m per Pa.
+    pub force: [f64; 2],
+    pub offset: [f64; 2],
+    /// Shape functions and nodes at the surface point.
+    pub n: [f64; 4],
+    pub nodes: [u32; 4],
+}
+
+/// The loads and their level.
+#[derive(Clone, Debug, Default)]
+pub struct Loads {
+    /// The surface pressure now, Pa: the loading sets it.
+    pub pressure: f64,
+    /// Body force per unit mass, m/s2.
+    pub gravity: [f64; 2],
+    /// Particles carrying the pressure.
+    pub points: Vec<LoadPoint>,
+    /// Nodal load per unit pressure (loads on nodes, fixed in space).
+    pub nodal: Vec<[f64; 2]>,
+    /// The nodes whose `nodal` is not zero.
+    pub loaded_nodes: Vec<u32>,
+}
+
+impl Loads {
+    pub fn new(n_nodes: usize, g: Option<f64>) -> Self {
+        Loads {
+            gravity: [0.0, -g.unwrap_or(0.0)],
+            nodal: vec![[0.0; 2]; n_nodes],
+            ..Default::default()
+        }
+    }
+}
+
+impl<M: Material, const NODES: usize> Solver<M, NODES> {
+    /// F_ext,i = m_i g + sum N_ip t_p (Eq. 12): gravity is uniform, so
+    /// sum N_ip m_p g = m_i g needs no scatter. The nodal mass must be current.
+    pub fn external_forces(&mut self) {
+        use super::par::{Shared, for_chunks};
+        let g = &mut self.grid;
+        let grav = self.loads.gravity;
+        {
+            let (fe, mass, active) = (Shared::new(&mut g.f_ext), &g.mass, &g.active);
+            for_chunks(active.len(), |r| {
+                for &n in &active[r] {
+                    let n = n as usize;
+                    // SAFETY: each active node is in one chunk.
+                    unsafe { *fe.get(n) = [mass[n] * grav[0], mass[n] * grav[1]] };
+                }
+            });
+        }
+        let q = self.loads.pressure;
+        for lp in &self.loads.points {
+            for a in 0..NODES {
+                let j = lp.nodes[a] as usize;
+                g.f_ext[j][0] += lp.n[a] * q * lp.force[0];
+                g.f_ext[j][1] += lp.n[a] * q * lp.force[1];
+            }
+        }
+        if q != 0.0 {
+            for &n in &self.loads.loaded_nodes {
+                let n = n as usize;
+                if g.is_active[n] {
+                    g.f_ext[n][0] += q * self.loads.nodal[n][0];
+                    g.f_ext[n][1] += q * self.loads.nodal[n][1];
+                }
+            }
+        }
+    }
+
+    /// Traction on the particles nearest each loaded edge, or consistent
+    /// forces on its nodes; both per unit pressure, into the soil.
+    pub(super) fn setup_load(&mut self, load: &SurfaceLoad) -> Result<(), SetupError> {
+        let p = &self.particles;
+        // Particles per cell, for the nearest-row search.
+        let mut by_cell: Vec<Vec<u32>> = vec![Vec::new(); self.mesh.n_cells()];
+        for (i, &c) in p.cell.iter().enumerate() {
+            by_cell[c as usize].push(i as u32);
+        }
+        let mut force = vec![[0.0f64; 2]; p.len()];
+        let mut offset = vec![[0.0f64; 2]; p.len()];
+        for &[a, b] in &load.edges {
+            let cell = self
+                .mesh
+                .node_cells
+                .row(a as usize)
+                .iter()
+                .copied()
+                .find(|&c| {
+                    let k = self.mesh.kinds[c as usize].nodes();
+                    self.mesh.cells[c as usize][..k].contains(&b) && !by_cell[c as usize].is_empty()
+                })
+                .ok_or_else(|| SetupError::LoadEdge {
+                    group: load.name.clone(),
+                    a: self.mesh.node_tags[a as usize],
+                    b: self.mesh.node_tags[b as usize],
+                })?;
+            let c = cell as usize;
+            let k = self.mesh.kinds[c].nodes();
+            let conn = &self.mesh.cells[c][..k];
+            // Orient the edge as the counter-clockwise cell does: its left is inside.
+            let ia = conn
+                .iter()
+                .position(|&n| n == a)
+                .expect("edge node in cell");
+            let (a, b) = if conn[(ia + 1) % k] == b {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            let (pa, pb) = (self.mesh.nodes[a as usize], self.mesh.nodes[b as usize]);
+            let (ex, ey) = (pb[0] - pa[0], pb[1] - pa[1]);
+            let len = ex.hypot(ey);
+            let inward = [-ey / len, ex / len];
+            match load.on {
+                LoadOn::Nodes => {
+                    for n in [a, b] {
+                        self.loads.nodal[n as usize][0] += 0.5 * len * inward[0];
+                        self.loads.nodal[n as usize][1] += 0.5 * len * inward[1];
+                    }
+                }
+                LoadOn::Particles => {
+                    let dist = |i: u32| {
+                        let x = p.x[i as usize];
+                        (x[0] - pa[0]) * inward[0] + (x[1] - pa[1]) * inward[1]
+                    };
+                    let ps = &by_cell[c];
+                    let dmin = ps.iter().map(|&i| dist(i)).fold(f64::INFINITY, f64::min);
+                    let mut row: Vec<u32> = ps
+                        .iter()
+                        .copied()
+                        .filter(|&i| dist(i) <= dmin + 1e-6 * len)
+                        .collect();
+                    // Each particle of the row stands for an equal part of the edge,
+                    // in order along it, and carries that part's force at its middle:
+                    // in small strain this is exactly the consistent nodal load.
+                    let along = |i: u32| {
+                        let x = p.x[i as usize];
+                        (x[0] - pa[0]) * ex + (x[1] - pa[1]) * ey
+                    };
+                    row.sort_by(|&i, &j| along(i).total_cmp(&along(j)));
+                    let n = row.len() as f64;
+                    for (k, &i) in row.iter().enumerate() {
+                        let i = i as usize;
+                        let t = (k as f64 + 0.5) / n;
+                        let target = [pa[0] + t * ex, pa[1] + t * ey];
+                        if force[i] == [0.0; 2] {
+                            offset[i] = [target[0] - p.x[i][0], target[1] - p.x[i][1]];
+                        }
+                        force[i][0] += len / n * inward[0];
+                        force[i][1] += len / n * inward[1];
+                    }
+                }
+            }
+        }
+        self.loads.loaded_nodes = (0..self.mesh.n_nodes() as u32)
+            .filter(|&n| self.loads.nodal[n as usize] != [0.0; 2])
+            .collect();
+        self.loads.points = force
+            .into_iter()
+            .enumerate()
+            .filter(|(_, f)| f[0] != 0.0 || f[1] != 0.0)
+            .map(|(i, f)| LoadPoint {
+                particle: i as u32,
+                force: f,
+                offset: offset[i],
+                n: [0.0; 4],
+                nodes: [0; 4],
+            })
+            .collect();
+        self.refresh_load_points()
+            .map_err(|e| SetupError::Load(e.to_string()))
+    }
+
+    /// Find each load point's cell and shape functions at its surface point.
+    pub fn refresh_load_points(&mut self) -> Result<(), SolveError> {
+        let (p, step) = (&self.particles, self.steps);
+        for lp in &mut self.loads.points {
+            let i = lp.particle as usize;
+            let x = [p.x[i][0] + lp.offset[0], p.x[i][1] + lp.offset[1]];
+            // the surface point is on the particle's cell's edge, or near it
+            let (mut c, mut xi) =
+                locate::find_cell(&self.mesh, p.cell[i], x).ok_or(SolveError::LeftMesh {
+                    particle: p.id[i] as usize,
+                    x,
+                    step,
+                })?;
+            let k = self.mesh.kinds[c as usize].nodes();
+            if self.mesh.cells[c as usize][..k]
+                .iter()
+                .any(|&n| !self.grid.is_active[n as usize])
+            {
+                // The surface point drifted into an empty cell: load the particle itself.
+                c = p.cell[i];
+                xi = p.xi[i];
+            }
+            let (n, _) = locate::shape_at(&self.mesh, c as usize, xi);
+            lp.n = n;
+            lp.nodes = locate::padded_nodes(&self.mesh, c as usize);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,445 @@
+//! One explicit MPM time step (MUSL), as the paper writes it (Eq. 10-16):
+//!
+//! 1. particle to grid: lumped mass, momentum, internal and external force (Eq. 10-12)
+//! 2. grid update: nodal acceleration with damping, fixities
+//! 3. particle velocities from the nodal accelerations (Eq. 14), and in
+//!    the same pass 4. nodal velocities re-mapped from them, fixities (Eq. 15)
+//! 5. nodal displacement increments, then what every driver shares
+//!    ([`super::kinematics`]): strain increments (Eq. 16), enhanced
+//!    volumetric strain (Eq. 17-19), stress, positions
+//!
+//! Particle loops run in parallel chunks; the scatters to the grid run one
+//! block colour at a time ([`super::Layout`]), so no two threads touch a
+//! node and every sum is taken in the same order whatever the thread count.
+
+use super::par::{Shared, for_chunks, sum_chunks};
+use super::{SolveError, Solver};
+use crate::material::Material;
+use crate::mesh::Mesh;
+use crate::particles::Particles;
+use std::time::Instant;
+
+/// A speed no soil particle reaches in a quasi-static run; past it the
+/// explicit scheme has gone unstable.
+const MAX_SPEED: f64 = 1e3;
+
+/// How the kinetic energy is taken out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Damping {
+    /// Local (Cundall) damping: a force -alpha |F| sign(v) at every node.
+    Local { alpha: f64 },
+    /// Viscous damping -c m v with c = 2 omega, omega the lowest frequency
+    /// as a Rayleigh quotient of the current motion (kept when it cannot be
+    /// measured), so the slowest mode is damped critically.
+    Adaptive { c: f64 },
+}
+
+/// Seconds spent in each phase, when timing is on (`mpm bench`).
+#[derive(Clone, Debug, Default)]
+pub struct PhaseTimes {
+    pub p2g: f64,
+    pub grid: f64,
+    pub g2p: f64,
+    pub stress: f64,
+    pub relocate: f64,
+}
+
+/// The explicit integrator's own state: the nodal arrays only it uses, the
+/// time step and the damping, and what the last step measured.
+#[derive(Clone, Debug)]
+pub struct Explicit {
+    pub dt: f64,
+    pub damping: Damping,
+    pub momentum: Vec<[f64; 2]>,
+    pub acc: Vec<[f64; 2]>,
+    pub velocity: Vec<[f64; 2]>,
+    /// The last step's internal force, for adaptive damping (else empty).
+    pub f_int_prev: Vec<[f64; 2]>,
+    /// |F_ext - F_int| and |F_ext| over the free dofs, the kinetic energy,
+    /// and the external work since the stage began.
+    pub residual: f64,
+    pub f_ext_norm: f64,
+    pub e_kin: f64,
+    pub w_ext: f64,
+    /// Seconds per phase, when asked for (`mpm bench`).
+    pub timing: Option<PhaseTimes>,
+    /// The grid's rebuild count these arrays were last cleared for.
+    rebuilds: u64,
+}
+
+/// The critical time step over the cells that hold material (Eq. 13):
+/// C h_min / c_d, c_d = sqrt(E_oed / rho) the fastest wave.
+pub fn critical_time_step<M: Material>(
+    mesh: &Mesh,
+    p: &Particles,
+    materials: &[M],
+    courant: f64,
+) -> f64 {
+    let mut h = f64::INFINITY;
+    let mut seen = vec![false; mesh.n_cells()];
+    for &c in &p.cell {
+        if !seen[c as usize] {
+            seen[c as usize] = true;
+            h = h.min(mesh.heights[c as usize]);
+        }
+    }
+    let mut cd: f64 = 0.0;
+    for (i, m) in materials.iter().enumerate() {
+        let rho = p
+            .material
+            .iter()
+            .zip(&p.mass)
+            .zip(&p.volume)
+            .find(|((mat, _), _)| **mat as usize == i)
+            .map(|((_, m), v)| m / v);
+        if let Some(rho) = rho {
+            cd = cd.max((m.elastic().oedometric() / rho).sqrt());
+        }
+    }
+    courant * h / cd
+}
+
+impl Explicit {
+    /// The integrator for `s`, with a time step at Courant number `courant`.
+    pub fn new<M: Material, const NODES: usize>(
+        s: &Solver<M, NODES>,
+        courant: f64,
+        adaptive_damping: bool,
+        alpha: f64,
+    ) -> Self {
+        let n = s.mesh.n_nodes();
+        Explicit {
+            dt: critical_time_step(&s.mesh, &s.particles, &s.materials, courant),
+            damping: if adaptive_damping {
+                Damping::Adaptive { c: 0.0 }
+            } else {
+                Damping::Local { alpha }
+            },
+            momentum: vec![[0.0; 2]; n],
+            acc: vec![[0.0; 2]; n],
+            velocity: vec![[0.0; 2]; n],
+            f_int_prev: if adaptive_damping {
+                vec![[0.0; 2]; n]
+            } else {
+                Vec::new()
+            },
+            residual: 0.0,
+            f_ext_norm: 0.0,
+            e_kin: 0.0,
+            w_ext: 0.0,
+            timing: None,
+            rebuilds: s.grid.rebuilds,
+        }
+    }
+
+    /// Advance one time step.
+    pub fn step<M: Material, const NODES: usize>(
+        &mut self,
+        s: &mut Solver<M, NODES>,
+    ) -> Result<(), SolveError> {
+        self.clear_left_nodes(s);
+        let mut clock = self.timing.is_some().then(Instant::now);
+        let mut lap = |slot: fn(&mut PhaseTimes) -> &mut f64, t: &mut Option<PhaseTimes>| {
+            if let (Some(c), Some(t)) = (clock.as_mut(), t.as_mut()) {
+                let now = Instant::now();
+                *slot(t) += (now - *c).as_secs_f64();
+                *c = now;
+            }
+        };
+        self.particle_to_grid(s);
+        s.external_forces();
+        lap(|t| &mut t.p2g, &mut self.timing);
+        self.grid_update(s)?;
+        lap(|t| &mut t.grid, &mut self.timing);
+        self.update_velocities(s)?;
+        s.strain_increments();
+        lap(|t| &mut t.g2p, &mut self.timing);
+        if s.formulation.evs {
+            s.evs.apply(
+                &s.mesh,
+                &s.layout,
+                &s.grid.active,
+                &s.particles.volume,
+                &mut s.de,
+            );
+        }
+        s.update_stress();
+        lap(|t| &mut t.stress, &mut self.timing);
+        s.update_positions()?;
+        lap(|t| &mut t.relocate, &mut self.timing);
+        s.steps += 1;
+        Ok(())
+    }
+
+    /// After the active set was rebuilt, this integrator's arrays are zero
+    /// on every node that was active before, as the grid's own are.
+    fn clear_left_nodes<M: Material, const NODES: usize>(&mut self, s: &Solver<M, NODES>) {
+        if self.rebuilds == s.grid.rebuilds {
+            return;
+        }
+        self.rebuilds = s.grid.rebuilds;
+        for &n in &s.grid.was_active {
+            let n = n as usize;
+            self.momentum[n] = [0.0; 2];
+            self.velocity[n] = [0.0; 2];
+            self.acc[n] = [0.0; 2];
+            if let Some(f) = self.f_int_prev.get_mut(n) {
+                *f = [0.0; 2];
+            }
+        }
+    }
+
+    /// Eq. 10-11: m_i = sum m_p N_ip, p_i = sum m_p N_ip v_p,
+    /// F_int,i = sum B_ip^T sigma_p V_p.
+    fn particle_to_grid<M: Material, const NODES: usize>(&mut self, s: &mut Solver<M, NODES>) {
+        let g = &mut s.grid;
+        let (mass, mom, fi) = (
+            Shared::new(&mut g.mass),
+            Shared::new(&mut self.momentum),
+            Shared::new(&mut g.f_int),
+        );
+        let active = &g.active;
+        for_chunks(active.len(), |r| {
+            for &n in &active[r] {
+                let n = n as usize;
+                // SAFETY: each active node is in one chunk.
+                unsafe {
+                    *mass.get(n) = 0.0;
+                    *mom.get(n) = [0.0; 2];
+                    *fi.get(n) = [0.0; 2];
+                }
+            }
+        });
+        let (p, sh) = (&s.particles, &s.shape);
+        let cell = &p.cell;
+        s.layout.for_particles(|i| {
+            let (m, v, vol, st) = (p.mass[i], p.velocity[i], p.volume[i], p.stress[i]);
+            let (n, grad, nodes) = (&sh.n[i], &sh.grad[i], &sh.cell_nodes[cell[i] as usize]);
+            for a in 0..NODES {
+                let j = nodes[a] as usize;
+                let mn = m * n[a];
+                // SAFETY: blocks of one colour share no node.
+                unsafe {
+                    *mass.get(j) += mn;
+                    let mo = mom.get(j);
+                    mo[0] += mn * v[0];
+                    mo[1] += mn * v[1];
+                    let f = fi.get(j);
+                    f[0] += vol * (st[0] * grad[a][0] + st[2] * grad[a][1]);
+                    f[1] += vol * (st[2] * grad[a][0] + st[1] * grad[a][1]);
+                }
+            }
+        });
+    }
+
+    /// The adaptive damping coefficient c = 2 omega. With dF_int = K v dt
+    /// over a step, omega^2 = v.K v / v.M v = v.dF_int / (dt v.M v) over the
+    /// free nodal dofs. Kept from the last step when the quotient is not
+    /// positive (no motion, or softening), and at most 1/dt for stability.
+    fn adaptive_viscosity<M: Material, const NODES: usize>(
+        &mut self,
+        s: &mut Solver<M, NODES>,
+    ) -> f64 {
+        let g = &s.grid;
+        let (active, mass, mom, fi, prev, free) = (
+            &g.active,
+            &g.mass,
+            &self.momentum,
+            &g.f_int,
+            &self.f_int_prev,
+            &g.free,
+        );
+        let [vkv, vmv, _] = sum_chunks(active.len(), &mut s.partials, |r| {
+            let (mut vkv, mut vmv) = (0.0, 0.0);
+            for &n in &active[r] {
+                let n = n as usize;
+                let m = mass[n];
+                if m <= 0.0 {
+                    continue;
+                }
+                for d in 0..2 {
+                    let v = mom[n][d] / m * free[n][d];
+                    vkv += v * (fi[n][d] - prev[n][d]);
+                    vmv += m * v * v;
+                }
+            }
+            [vkv, vmv, 0.0]
+        });
+        let dt = self.dt;
+        let Damping::Adaptive { c } = &mut self.damping else {
+            return 0.0;
+        };
+        let omega2 = vkv / (dt * vmv);
+        if omega2 > 0.0 && omega2.is_finite() {
+            *c = (2.0 * omega2.sqrt()).min(1.0 / dt);
+        }
+        *c
+    }
+
+    /// a_i = (F_ext - F_int + F_damp) / m_i with F_damp = -alpha |F| sign(v_i)
+    /// (local) or -c m_i v_i (adaptive), zero on fixed directions. Also
+    /// measures the out-of-balance force.
+    fn grid_update<M: Material, const NODES: usize>(
+        &mut self,
+        s: &mut Solver<M, NODES>,
+    ) -> Result<(), SolveError> {
+        let (alpha, c) = match self.damping {
+            Damping::Local { alpha } => (alpha, 0.0),
+            Damping::Adaptive { .. } => (0.0, self.adaptive_viscosity(s)),
+        };
+        let g = &s.grid;
+        let keep = !self.f_int_prev.is_empty();
+        let (acc, prev) = (
+            Shared::new(&mut self.acc),
+            Shared::new(&mut self.f_int_prev),
+        );
+        let (active, mass, mom, fe, fi, free) = (
+            &g.active,
+            &g.mass,
+            &self.momentum,
+            &g.f_ext,
+            &g.f_int,
+            &g.free,
+        );
+        let [res2, ext2, _] = sum_chunks(active.len(), &mut s.partials, |r| {
+            let (mut res2, mut ext2) = (0.0, 0.0);
+            for &n in &active[r] {
+                let n = n as usize;
+                let m = mass[n];
+                // SAFETY: each active node is in one chunk.
+                let a = unsafe { acc.get(n) };
+                for d in 0..2 {
+                    let free = free[n][d];
+                    let f = (fe[n][d] - fi[n][d]) * free;
+                    res2 += f * f;
+                    ext2 += fe[n][d] * fe[n][d] * free;
+                    let v = mom[n][d];
+                    let damp = if v != 0.0 {
+                        -alpha * f.abs() * v.signum() - c * v
+                    } else {
+                        0.0
+                    };
+                    a[d] = if m > 0.0 { (f + damp) / m * free } else { 0.0 };
+                }
+                if keep {
+                    // SAFETY: each active node is in one chunk.
+                    unsafe { *prev.get(n) = fi[n] };
+                }
+            }
+            [res2, ext2, 0.0]
+        });
+        if !res2.is_finite() {
+            let n = active
+                .iter()
+                .copied()
+                .find(|&n| !(fi[n as usize][0].is_finite() && fi[n as usize][1].is_finite()));
+            let what = match n {
+                Some(n) => format!(
+                    "internal force {:?} at node {} ({:?})",
+                    fi[n as usize], s.mesh.node_tags[n as usize], s.mesh.nodes[n as usize]
+                ),
+                None => "a non-finite nodal force".to_string(),
+            };
+            return Err(SolveError::Blowup {
+                step: s.steps,
+                what,
+            });
+        }
+        self.residual = res2.sqrt();
+        self.f_ext_norm = ext2.sqrt();
+        Ok(())
+    }
+
+    /// Eq. 14: v_p += dt sum_i N_ip a_i, and in the same pass Eq. 15:
+    /// m_i v_i = sum_p m_p N_ip v_p, then the fixities; Eq. 16: du_i = dt v_i.
+    /// Also the kinetic energy and the external work.
+    fn update_velocities<M: Material, const NODES: usize>(
+        &mut self,
+        s: &mut Solver<M, NODES>,
+    ) -> Result<(), SolveError> {
+        let dt = self.dt;
+        {
+            let mom = Shared::new(&mut self.momentum);
+            let active = &s.grid.active;
+            for_chunks(active.len(), |r| {
+                for &n in &active[r] {
+                    // SAFETY: each active node is in one chunk.
+                    unsafe { *mom.get(n as usize) = [0.0; 2] };
+                }
+            });
+            let (acc, sh, mass, cell) = (&self.acc, &s.shape, &s.particles.mass, &s.particles.cell);
+            let vel = Shared::new(&mut s.particles.velocity);
+            s.layout.for_particles(|i| {
+                let (n, nodes) = (&sh.n[i], &sh.cell_nodes[cell[i] as usize]);
+                // SAFETY: particle i is in one block only.
+                let v = unsafe { vel.get(i) };
+                for a in 0..NODES {
+                    let j = nodes[a] as usize;
+                    v[0] += dt * n[a] * acc[j][0];
+                    v[1] += dt * n[a] * acc[j][1];
+                }
+                let m = mass[i];
+                for a in 0..NODES {
+                    let mn = m * n[a];
+                    // SAFETY: as in particle_to_grid.
+                    let mo = unsafe { mom.get(nodes[a] as usize) };
+                    mo[0] += mn * v[0];
+                    mo[1] += mn * v[1];
+                }
+            });
+        }
+        let g = &mut s.grid;
+        let (vel, du, un) = (
+            Shared::new(&mut self.velocity),
+            Shared::new(&mut g.du),
+            Shared::new(&mut g.u),
+        );
+        let (active, mass, mom, fe, free) = (&g.active, &g.mass, &self.momentum, &g.f_ext, &g.free);
+        let [ek, work, too_fast] = sum_chunks(active.len(), &mut s.partials, |r| {
+            let (mut ek, mut work, mut fast) = (0.0, 0.0, 0.0);
+            for &n in &active[r] {
+                let n = n as usize;
+                let m = mass[n];
+                // SAFETY: each active node is in one chunk.
+                let (vn, dn, un) = unsafe { (vel.get(n), du.get(n), un.get(n)) };
+                for d in 0..2 {
+                    let v = if m > 0.0 {
+                        mom[n][d] / m * free[n][d]
+                    } else {
+                        0.0
+                    };
+                    vn[d] = v;
+                    dn[d] = dt * v;
+                    un[d] += dt * v;
+                    ek += 0.5 * m * v * v;
+                    work += fe[n][d] * dt * v;
+                    if !(v.abs() < MAX_SPEED) {
+                        fast += 1.0;
+                    }
+                }
+            }
+            [ek, work, fast]
+        });
+        self.e_kin = ek;
+        self.w_ext += work;
+        if too_fast > 0.0 {
+            let v = &self.velocity;
+            let n = active
+                .iter()
+                .map(|&n| n as usize)
+                .max_by(|&a, &b| {
+                    let speed = |n: usize| v[n][0].hypot(v[n][1]);
+                    speed(a).total_cmp(&speed(b))
+                })
+                .expect("active nodes");
+            return Err(SolveError::Blowup {
+                step: s.steps,
+                what: format!(
+                    "nodal velocity {:?} m/s at node {} ({:?}): the time step is too large for this material and mesh",
+                    v[n], s.mesh.node_tags[n], s.mesh.nodes[n]
+                ),
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,187 @@
+//! Quasi-static loading: the self-weight first, then the surface pressure
+//! in steps, each brought to equilibrium by a [`Driver`]; an [`Observer`]
+//! sees every step and may end the loading.
+
+use super::driver::{Driver, Stage};
+use super::state::Grid;
+use super::{SolveError, Solver};
+use crate::material::Material;
+use crate::mesh::Mesh;
+use crate::particles::Particles;
+use serde::Serialize;
+
+/// The stages to run.
+#[derive(Clone, Debug)]
+pub struct Loading {
+    /// Run the self-weight stage first.
+    pub gravity: bool,
+    /// Pressure increment per load step, Pa.
+    pub increment: f64,
+    pub max_pressure: f64,
+    /// Stop once the monitored settlement passes this, m.
+    pub max_settlement: Option<f64>,
+}
+
+impl Loading {
+    /// Load steps after the self-weight.
+    pub fn steps(&self) -> usize {
+        if self.increment > 0.0 {
+            (self.max_pressure / self.increment + 1e-9).floor() as usize
+        } else {
+            0
+        }
+    }
+}
+
+/// One load step's outcome: a row of `load_displacement.csv`.
+#[derive(Clone, Debug, Serialize)]
+pub struct StepRecord {
+    /// 0 for the self-weight stage.
+    pub load_step: usize,
+    pub pressure: f64,
+    pub settlement: f64,
+    pub converged: bool,
+    pub time_steps: usize,
+    pub force_error: f64,
+    pub energy_error: f64,
+}
+
+/// Why the loading ended.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum StopReason {
+    /// Every load step up to the maximum converged.
+    MaxLoad,
+    /// A load step did not reach equilibrium within its step limit.
+    NotConverged { pressure: f64 },
+    /// The monitored settlement passed the limit.
+    Settlement { limit: f64 },
+    /// The self-weight stage did not reach equilibrium.
+    GravityNotConverged,
+    /// The solver stopped with an error.
+    Error { message: String },
+    /// Ctrl-C or SIGTERM.
+    Interrupted,
+    /// The observer found the collapse load and asked to stop soon after.
+    Collapse { pressure: f64 },
+}
+
+/// What an observer sees of the solver after a load step.
+pub struct View<'a> {
+    pub mesh: &'a Mesh,
+    pub particles: &'a Particles,
+    /// Per particle, since the stage began.
+    pub displacement: &'a [[f64; 2]],
+    pub grid: &'a Grid,
+    /// Nodal velocities, where the driver has them.
+    pub node_velocity: Option<&'a [[f64; 2]]>,
+    pub pressure: f64,
+    pub time_steps: u64,
+    /// Each particle's equivalent plastic strain, computed when asked.
+    pub plastic_strain: &'a dyn Fn() -> Vec<f64>,
+}
+
+/// What the loading does after a step.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Control {
+    Continue,
+    Stop(StopReason),
+}
+
+/// Sees every load step (for the table, frames, progress and stopping rules).
+pub trait Observer {
+    /// `records` ends with this step's.
+    fn load_step(&mut self, view: &View, records: &[StepRecord]) -> std::io::Result<Control>;
+    /// Asked during and after each load step; true stops the run.
+    fn interrupted(&self) -> bool {
+        false
+    }
+}
+
+impl<M: Material, const NODES: usize> Solver<M, NODES> {
+    pub fn view<'a>(
+        &'a self,
+        node_velocity: Option<&'a [[f64; 2]]>,
+        plastic_strain: &'a dyn Fn() -> Vec<f64>,
+    ) -> View<'a> {
+        View {
+            mesh: &self.mesh,
+            particles: &self.particles,
+            displacement: &self.displacement,
+            grid: &self.grid,
+            node_velocity,
+            pressure: self.loads.pressure,
+            time_steps: self.steps,
+            plastic_strain,
+        }
+    }
+}
+
+/// The whole loading: self-weight, then pressure steps until the maximum, a
+/// step that does not converge, the settlement limit, or the observer's stop.
+pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
+    s: &mut Solver<M, NODES>,
+    driver: &mut D,
+    l: &Loading,
+    obs: &mut dyn Observer,
+) -> std::io::Result<(Vec<StepRecord>, StopReason)> {
+    let mut records: Vec<StepRecord> = Vec::new();
+    let first = if l.gravity { 0 } else { 1 };
+    for k in first..=l.steps() {
+        let from = s.loads.pressure;
+        s.loads.pressure = k as f64 * l.increment.max(0.0);
+        let stage = if k == 0 {
+            Stage::Gravity
+        } else {
+            Stage::Load {
+                from,
+                to: s.loads.pressure,
+            }
+        };
+        let interrupted = || obs.interrupted();
+        let r = match driver.equilibrate(s, stage, &interrupted) {
+            Ok(r) => r,
+            Err(e) => return Ok((records, stop_on(e))),
+        };
+        records.push(StepRecord {
+            load_step: k,
+            pressure: s.loads.pressure,
+            settlement: s.settlement(),
+            converged: r.converged,
+            time_steps: r.iterations,
+            force_error: r.force_error,
+            energy_error: r.energy_error,
+        });
+        let eps_p = || s.plastic_strain();
+        let control = obs.load_step(&s.view(driver.node_velocity(), &eps_p), &records)?;
+        if obs.interrupted() {
+            return Ok((records, StopReason::Interrupted));
+        }
+        match (k, r.converged) {
+            (0, false) => return Ok((records, StopReason::GravityNotConverged)),
+            // Settlements count from the end of the self-weight stage.
+            (0, true) => driver.reset_stage(s),
+            (_, false) => {
+                let pressure = s.loads.pressure;
+                return Ok((records, StopReason::NotConverged { pressure }));
+            }
+            _ => {}
+        }
+        if let Some(limit) = l.max_settlement
+            && k > 0
+            && s.settlement() > limit
+        {
+            return Ok((records, StopReason::Settlement { limit }));
+        }
+        if let Control::Stop(why) = control {
+            return Ok((records, why));
+        }
+    }
+    Ok((records, StopReason::MaxLoad))
+}
+
+fn stop_on(e: SolveError) -> StopReason {
+    StopReason::Error {
+        message: e.to_string(),
+    }
+}

@@ -1,0 +1,115 @@
+//! The problem a solver solves, in plain data: built from a case file
+//! (`crate::case`) or in code. Nothing here knows the case format.
+
+use crate::material::Material;
+use crate::mesh::Mesh;
+use crate::particles::Particles;
+use serde::{Deserialize, Serialize};
+
+/// How positions move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Particle positions are not updated: small strain, as linear FEM.
+    Small,
+    /// Positions, volumes and stresses follow the deformation.
+    Large,
+}
+
+/// The kinematics and the element technology, whatever drives the solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Formulation {
+    pub mode: Mode,
+    /// Enhanced volumetric strain against locking (paper Eq. 17-19).
+    pub evs: bool,
+}
+
+/// Where the stress starts under self-weight.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InitialStress {
+    /// Unstressed: the self-weight loads the soil.
+    None,
+    /// Geostatic, K0 = nu / (1 - nu), under a level surface at the top of the material.
+    K0,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gravity {
+    /// Downward, m/s2.
+    pub g: f64,
+    pub initial_stress: InitialStress,
+}
+
+/// Who carries a surface pressure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LoadOn {
+    /// Traction forces carried by the particles nearest the edge; they move.
+    Particles,
+    /// Consistent nodal forces on the edge's nodes, fixed in space.
+    Nodes,
+}
+
+/// A pressure on boundary edges, pushing into the material; its magnitude
+/// is the loading's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SurfaceLoad {
+    /// Mesh node pairs.
+    pub edges: Vec<[u32; 2]>,
+    pub on: LoadOn,
+    /// Named in messages.
+    pub name: String,
+}
+
+/// Everything a solve needs.
+#[derive(Clone, Debug)]
+pub struct Problem<M: Material> {
+    pub mesh: Mesh,
+    pub particles: Particles,
+    /// Indexed by `particles.material`.
+    pub materials: Vec<M>,
+    /// Per mesh node: x and y held at zero displacement.
+    pub fixed: Vec<[bool; 2]>,
+    pub gravity: Option<Gravity>,
+    pub load: Option<SurfaceLoad>,
+    /// The particle nearest this point is monitored (the settlement).
+    pub monitor: [f64; 2],
+}
+
+impl<M: Material> Problem<M> {
+    /// A problem with no boundary conditions and no loads yet.
+    pub fn new(mesh: Mesh, particles: Particles, materials: Vec<M>) -> Self {
+        let n = mesh.n_nodes();
+        Problem {
+            mesh,
+            particles,
+            materials,
+            fixed: vec![[false; 2]; n],
+            gravity: None,
+            load: None,
+            monitor: [0.0; 2],
+        }
+    }
+
+    /// Hold `nodes` in x and/or y.
+    pub fn fix(&mut self, nodes: &[u32], x: bool, y: bool) {
+        for &n in nodes {
+            self.fixed[n as usize][0] |= x;
+            self.fixed[n as usize][1] |= y;
+        }
+    }
+
+    /// The same problem with the materials converted (monomorphised).
+    pub fn with_materials<N: Material>(self, materials: Vec<N>) -> Problem<N> {
+        Problem {
+            mesh: self.mesh,
+            particles: self.particles,
+            materials,
+            fixed: self.fixed,
+            gravity: self.gravity,
+            load: self.load,
+            monitor: self.monitor,
+        }
+    }
+}

@@ -1,0 +1,258 @@
+//! The solver's state, shared by every driver: the mesh, the particles and
+//! their material states, the shape functions, the active grid and the
+//! loads. Explicit-only arrays live in [`super::explicit`].
+
+use super::boundary::Loads;
+use super::layout::Layout;
+use super::problem::{Formulation, InitialStress, Problem};
+use super::{SetupError, evs, locate, reorder};
+use crate::material::Material;
+use crate::mesh::Mesh;
+use crate::particles::Particles;
+
+/// The nodal arrays every driver uses (structure of arrays).
+#[derive(Clone, Debug, Default)]
+pub struct Grid {
+    pub mass: Vec<f64>,
+    pub f_int: Vec<[f64; 2]>,
+    pub f_ext: Vec<[f64; 2]>,
+    /// Displacement increment of the current step or iteration.
+    pub du: Vec<[f64; 2]>,
+    /// Sum of the increments since the stage began: in small strain the
+    /// nodal displacement of FEM; in large deformation the grid stays put
+    /// while the soil moves through it, and the particles carry the
+    /// material's displacement.
+    pub u: Vec<[f64; 2]>,
+    /// Per node and direction: 1.0 where free, 0.0 where fixed.
+    pub free: Vec<[f64; 2]>,
+    /// Nodes of cells holding particles, ascending.
+    pub active: Vec<u32>,
+    pub is_active: Vec<bool>,
+    /// The active nodes before the last rebuild, and how many rebuilds
+    /// there have been: a driver with arrays of its own clears them there.
+    pub was_active: Vec<u32>,
+    pub rebuilds: u64,
+}
+
+/// Cached shape functions of each particle in its cell.
+#[derive(Clone, Debug, Default)]
+pub struct ShapeCache {
+    pub n: Vec<[f64; 4]>,
+    pub grad: Vec<[[f64; 2]; 4]>,
+    /// Per mesh cell, its nodes for the hot loops, read through the
+    /// particle's cell (particles are in cell order, so these reads are
+    /// sequential); a triangle in a mixed mesh repeats its first node with
+    /// weight zero.
+    pub cell_nodes: Vec<[u32; 4]>,
+    /// Inverse Jacobians of the affine cells.
+    pub affine: locate::Affine,
+}
+
+/// The solver state. `NODES` is the number of nodes per cell the hot loops
+/// run over (3 for triangle meshes, 4 for quad and mixed meshes), `M` the
+/// material model.
+pub struct Solver<M: Material, const NODES: usize> {
+    pub mesh: Mesh,
+    pub particles: Particles,
+    /// Per particle, what its material model remembers.
+    pub state: Vec<M::State>,
+    /// Per particle, its displacement since the stage began.
+    pub displacement: Vec<[f64; 2]>,
+    pub materials: Vec<M>,
+    pub formulation: Formulation,
+    pub shape: ShapeCache,
+    pub grid: Grid,
+    pub loads: Loads,
+    /// Strain increment and spin of the current step, per particle.
+    pub de: Vec<[f64; 3]>,
+    pub spin: Vec<f64>,
+    pub evs: evs::Evs,
+    /// Which cells and nodes hold material, and the particles of each cell.
+    pub layout: Layout,
+    pub reorder: reorder::Reorder,
+    /// Chunk sums of the parallel reductions, kept between steps.
+    pub partials: Vec<[f64; 3]>,
+    /// The monitored particle.
+    pub monitor: usize,
+    /// Time steps (explicit) or iterations (implicit) taken, for messages.
+    pub steps: u64,
+}
+
+impl<M: Material, const NODES: usize> Solver<M, NODES> {
+    /// Build the solver: shape functions, the active grid, the fixities, the
+    /// surface load and, under K0, the geostatic stress.
+    pub fn new(problem: Problem<M>, formulation: Formulation) -> Result<Self, SetupError> {
+        let Problem {
+            mesh,
+            particles,
+            materials,
+            fixed,
+            gravity,
+            load,
+            monitor,
+        } = problem;
+        let n_nodes = mesh.n_nodes();
+        let n_p = particles.len();
+        if n_p == 0 {
+            return Err(SetupError::NoParticles);
+        }
+        if let Some(&m) = particles
+            .material
+            .iter()
+            .find(|&&m| m as usize >= materials.len())
+        {
+            return Err(SetupError::NoMaterial(m as usize));
+        }
+        let mut grid = Grid {
+            mass: vec![0.0; n_nodes],
+            f_int: vec![[0.0; 2]; n_nodes],
+            f_ext: vec![[0.0; 2]; n_nodes],
+            du: vec![[0.0; 2]; n_nodes],
+            u: vec![[0.0; 2]; n_nodes],
+            free: vec![[1.0; 2]; n_nodes],
+            active: Vec::with_capacity(n_nodes),
+            is_active: vec![false; n_nodes],
+            was_active: Vec::with_capacity(n_nodes),
+            rebuilds: 0,
+        };
+        for (n, f) in fixed.iter().enumerate() {
+            for d in 0..2 {
+                if f[d] {
+                    grid.free[n][d] = 0.0;
+                }
+            }
+        }
+        let monitor = (0..n_p)
+            .min_by(|&a, &b| {
+                let d = |i: usize| {
+                    let x = particles.x[i];
+                    (x[0] - monitor[0]).hypot(x[1] - monitor[1])
+                };
+                d(a).total_cmp(&d(b))
+            })
+            .expect("particles exist");
+        let n_cells = mesh.n_cells();
+        let evs_on = formulation.evs;
+        let mut s = Solver {
+            state: vec![M::State::default(); n_p],
+            displacement: vec![[0.0; 2]; n_p],
+            shape: ShapeCache {
+                n: vec![[0.0; 4]; n_p],
+                grad: vec![[[0.0; 2]; 4]; n_p],
+                cell_nodes: (0..n_cells)
+                    .map(|c| locate::padded_nodes(&mesh, c))
+                    .collect(),
+                affine: locate::Affine::new(&mesh),
+            },
+            grid,
+            loads: Loads::new(n_nodes, gravity.map(|g| g.g)),
+            materials,
+            formulation,
+            de: vec![[0.0; 3]; n_p],
+            spin: vec![0.0; n_p],
+            evs: evs::Evs::new(
+                if evs_on { n_cells } else { 0 },
+                if evs_on { n_nodes } else { 0 },
+            ),
+            layout: Layout::empty(&mesh),
+            reorder: reorder::Reorder::new(n_p),
+            partials: Vec::new(),
+            monitor,
+            steps: 0,
+            mesh,
+            particles,
+        };
+        // Room for every cell and node to become active: a step never grows a Vec.
+        s.layout.reserve(&s.mesh, n_p);
+        for i in 0..n_p {
+            s.refresh_shape(i);
+        }
+        s.refresh_active();
+        if let Some(load) = &load {
+            s.setup_load(load)?;
+        }
+        if let Some(g) = gravity
+            && g.initial_stress == InitialStress::K0
+        {
+            s.geostatic_stress(g.g);
+        }
+        Ok(s)
+    }
+
+    /// Recompute particle `i`'s shape functions in its cell.
+    #[inline]
+    pub fn refresh_shape(&mut self, i: usize) {
+        let c = self.particles.cell[i] as usize;
+        let (n, g) = locate::shape_at(&self.mesh, c, self.particles.xi[i]);
+        self.shape.n[i] = n;
+        self.shape.grad[i] = g;
+    }
+
+    /// Rebuild the active cells and nodes, the particles of each cell and the
+    /// colour lists after particles changed cell. Touches only the cells and
+    /// nodes that were or are active: empty parts of the mesh cost nothing.
+    pub fn refresh_active(&mut self) {
+        let g = &mut self.grid;
+        for &n in &g.active {
+            let n = n as usize;
+            g.is_active[n] = false;
+            g.mass[n] = 0.0;
+            g.f_int[n] = [0.0; 2];
+            g.f_ext[n] = [0.0; 2];
+            g.du[n] = [0.0; 2];
+        }
+        std::mem::swap(&mut g.active, &mut g.was_active);
+        g.active.clear();
+        g.rebuilds += 1;
+        let l = &mut self.layout;
+        l.rebuild(&self.mesh, &self.particles.cell, &self.particles.id);
+        for &c in &l.cells {
+            let kind = self.mesh.kinds[c as usize].nodes();
+            for &n in &self.mesh.cells[c as usize][..kind] {
+                if !g.is_active[n as usize] {
+                    g.is_active[n as usize] = true;
+                    g.active.push(n);
+                }
+            }
+        }
+        g.active.sort_unstable();
+    }
+
+    /// Settlement of the monitored particle (downward positive).
+    pub fn settlement(&self) -> f64 {
+        -self.displacement[self.monitor][1]
+    }
+
+    /// Start a new stage: displacements from zero.
+    pub fn reset_stage(&mut self) {
+        for u in self.displacement.iter_mut().chain(&mut self.grid.u) {
+            *u = [0.0; 2];
+        }
+    }
+
+    /// Each particle's equivalent plastic strain.
+    pub fn plastic_strain(&self) -> Vec<f64> {
+        self.state.iter().map(M::plastic_strain).collect()
+    }
+
+    /// The geostatic stress under a horizontal surface at the top of the
+    /// material, K0 = nu / (1 - nu).
+    fn geostatic_stress(&mut self, g: f64) {
+        let mut top = f64::NEG_INFINITY;
+        for c in &self.layout.cells {
+            let k = self.mesh.kinds[*c as usize].nodes();
+            for &n in &self.mesh.cells[*c as usize][..k] {
+                top = top.max(self.mesh.nodes[n as usize][1]);
+            }
+        }
+        let p = &mut self.particles;
+        for i in 0..p.len() {
+            let m = &self.materials[p.material[i] as usize];
+            let nu = m.elastic().nu;
+            let rho = p.mass[i] / p.volume[i];
+            let syy = -rho * g * (top - p.x[i][1]);
+            let k0 = nu / (1.0 - nu);
+            p.stress[i] = [k0 * syy, syy, 0.0, k0 * syy];
+        }
+    }
+}
