@@ -193,9 +193,10 @@ pub fn seed(
     density: &[f64],
     material: &[u16],
 ) -> Result<Particles, String> {
+    // a rule for each kind of cell that gets particles (empty ones need none)
     let mut rules = [None, None];
     for kind in [CellKind::Tri3, CellKind::Quad4] {
-        if mesh.count(kind) > 0 {
+        if (0..mesh.n_cells()).any(|c| mesh.kinds[c] == kind && density[c] > 0.0) {
             rules[kind as usize] = Some(rule(kind, placement, per_cell)?);
         }
     }
@@ -210,7 +211,7 @@ pub fn seed(
         let corners = mesh.corners(c);
         let rule = rules[kind as usize]
             .as_ref()
-            .expect("rule made for every kind present");
+            .expect("rule made for every kind seeded");
         // Weights are fractions of the natural cell; scale by its natural area.
         for &(xi, w) in rule {
             let (x, vol) = match kind {
@@ -313,6 +314,83 @@ mod tests {
             let p = seed(&tri, Placement::Uniform, n, &rho, &vec![0; tri.n_cells()]).unwrap();
             let v = 0.125 / n as f64;
             assert!(p.volume.iter().all(|&x| (x - v).abs() < 1e-14), "{n}");
+        }
+    }
+
+    /// Every Gauss count on each cell type: the rule integrates the
+    /// polynomials of its degree exactly over the natural cell, and seeding
+    /// a distorted cell gives volumes that sum to its area.
+    #[test]
+    fn gauss_rules_are_exact_to_their_degree_at_every_count() {
+        // quads: n x n points are exact to degree 2n - 1 in each variable;
+        // triangles: 1, 3 and 6 points to total degree 1, 2 and 4
+        let quad = [(1, 1), (4, 3), (9, 5), (16, 7)];
+        let tri = [(1, 1), (3, 2), (6, 4)];
+        // int over [-1, 1] of x^a: 2 / (a + 1) for even a, 0 for odd
+        let line = |a: i32| {
+            if a % 2 == 0 {
+                2.0 / (a as f64 + 1.0)
+            } else {
+                0.0
+            }
+        };
+        for (n, degree) in quad {
+            let r = rule(CellKind::Quad4, Placement::Gauss, n).unwrap();
+            assert_eq!(r.len(), n);
+            for a in 0..=degree {
+                for b in 0..=degree {
+                    let exact = line(a) * line(b) / 4.0;
+                    let got: f64 = r.iter().map(|(x, w)| w * x[0].powi(a) * x[1].powi(b)).sum();
+                    assert!(
+                        (got - exact).abs() < 1e-14,
+                        "quad {n}: x^{a} y^{b}: {got} vs {exact}"
+                    );
+                }
+            }
+            // one degree more in x is no longer exact
+            let a = degree + 1;
+            let got: f64 = r.iter().map(|(x, w)| w * x[0].powi(a)).sum();
+            assert!(
+                (got - line(a) * 2.0 / 4.0).abs() > 1e-6,
+                "quad {n} is exact past its degree"
+            );
+        }
+        // int over the unit triangle of x^a y^b = a! b! / (a + b + 2)!
+        let fact = |k: i32| (1..=k).map(f64::from).product::<f64>();
+        for (n, degree) in tri {
+            let r = rule(CellKind::Tri3, Placement::Gauss, n).unwrap();
+            assert_eq!(r.len(), n);
+            for a in 0..=degree {
+                for b in 0..=degree - a {
+                    // as a fraction of the area 1/2
+                    let exact = 2.0 * fact(a) * fact(b) / fact(a + b + 2);
+                    let got: f64 = r.iter().map(|(x, w)| w * x[0].powi(a) * x[1].powi(b)).sum();
+                    assert!(
+                        (got - exact).abs() < 1e-14,
+                        "tri {n}: x^{a} y^{b}: {got} vs {exact}"
+                    );
+                }
+            }
+        }
+        let mesh = distorted_mixed_mesh();
+        for (kind, counts) in [
+            (CellKind::Quad4, vec![1, 4, 9, 16]),
+            (CellKind::Tri3, vec![1, 3, 6]),
+        ] {
+            let c = mesh.kinds.iter().position(|&k| k == kind).unwrap();
+            let mut rho = [0.0, 0.0];
+            rho[c] = 1.0;
+            for n in counts {
+                let p = seed(&mesh, Placement::Gauss, n, &rho, &[0, 0]).unwrap();
+                assert_eq!(p.len(), n);
+                let v: f64 = p.volume.iter().sum();
+                assert!(
+                    (v - mesh.areas[c]).abs() < 1e-13,
+                    "{kind:?} {n}: {v} vs {}",
+                    mesh.areas[c]
+                );
+                assert!(p.volume.iter().all(|&v| v > 0.0));
+            }
         }
     }
 

@@ -9,15 +9,10 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+mod common;
+
 fn tmp() -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "mpm-bad-{}-{:?}",
-        std::process::id(),
-        std::thread::current().id()
-    ));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmp(&format!("bad-{:?}", std::thread::current().id()))
 }
 
 /// Run mpm; it must fail with exit code 1 and one line holding every `want`

@@ -87,25 +87,52 @@ fn fixture(name: &str) -> Vec<u8> {
     .unwrap()
 }
 
+/// What any accepted mesh must be: cells of positive area, counter-clockwise,
+/// on nodes that exist, with neighbours that see each other.
+fn check_accepted(m: &mpm::mesh::Mesh, k: usize) {
+    for c in 0..m.n_cells() {
+        let n = m.kinds[c].nodes();
+        assert!(
+            m.cells[c][..n].iter().all(|&i| (i as usize) < m.n_nodes()),
+            "iteration {k}: cell {c} on a node that is not there"
+        );
+        let area = mpm::shape::signed_area(&m.corners(c)[..n]);
+        assert!(
+            area > 0.0 && (area - m.areas[c]).abs() <= 1e-9 * area.abs(),
+            "iteration {k}: cell {c} area {area} vs {}",
+            m.areas[c]
+        );
+        for e in 0..n {
+            let nb = m.neighbours[c][e];
+            assert!(
+                nb == mpm::mesh::NONE || m.neighbours[nb as usize].contains(&(c as u32)),
+                "iteration {k}: neighbours of {c} and {nb} disagree"
+            );
+        }
+    }
+}
+
 fn fuzz_mesh(seed_name: &str, rng_seed: u64) {
     let seed = fixture(seed_name);
+    let (reference, _) = gmsh::parse(Path::new("seed.msh"), &seed).expect("the seed file reads");
     let mut rng = Rng(rng_seed);
-    let (mut ok, mut err, mut caught) = (0, 0, 0);
+    let (mut ok, mut err, mut same) = (0, 0, 0);
     for k in 0..iterations() {
         let input = mutate(&mut rng, &seed);
         let r = std::panic::catch_unwind(|| {
-            gmsh::parse(Path::new("fuzz.msh"), &input)
-                .map(|_| ())
-                .map_err(|e| e.to_string())
+            gmsh::parse(Path::new("fuzz.msh"), &input).map_err(|e| e.to_string())
         });
         match r {
-            Ok(Ok(())) => ok += 1,
+            Ok(Ok((m, _))) => {
+                check_accepted(&m, k);
+                same += (m.cells == reference.cells && m.nodes == reference.nodes) as usize;
+                ok += 1;
+            }
             Ok(Err(msg)) => {
                 assert!(
                     msg.starts_with("fuzz.msh: ") && !msg.contains('\n'),
                     "iteration {k}: {msg}"
                 );
-                caught += msg.contains("parser gave up") as usize;
                 err += 1;
             }
             Err(_) => {
@@ -118,10 +145,13 @@ fn fuzz_mesh(seed_name: &str, rng_seed: u64) {
             }
         }
     }
-    eprintln!(
-        "{seed_name}: {ok} accepted, {err} refused ({caught} of them panics inside mshio, caught)"
+    eprintln!("{seed_name}: {ok} accepted ({same} the same mesh), {err} refused");
+    // the mutations reach both outcomes: a fuzzer that only ever hits one
+    // tests little
+    assert!(
+        err > iterations() / 10 && ok > 0,
+        "{ok} accepted, {err} refused"
     );
-    assert!(err > 0 && ok + err == iterations());
 }
 
 #[test]
@@ -132,6 +162,11 @@ fn fuzz_msh41_ascii() {
 #[test]
 fn fuzz_msh41_binary() {
     fuzz_mesh("mixed-41-binary.msh", 0x41b1);
+}
+
+#[test]
+fn fuzz_msh41_renumbered() {
+    fuzz_mesh("renumbered-41-binary.msh", 0x41c3);
 }
 
 #[test]
@@ -148,6 +183,7 @@ fn fuzz_msh22_binary() {
 fn fuzz_case_parser() {
     let seed = mpm::case::DEFAULT_CASE.as_bytes();
     let mut rng = Rng(0xca5e);
+    let mut accepted = 0;
     for k in 0..iterations() {
         let input = mutate(&mut rng, seed);
         let text = String::from_utf8_lossy(&input).to_string();
@@ -157,7 +193,7 @@ fn fuzz_case_parser() {
                 .map_err(|e| e.to_string())
         });
         match r {
-            Ok(Ok(())) => {}
+            Ok(Ok(())) => accepted += 1,
             Ok(Err(msg)) => assert!(
                 msg.starts_with("fuzz.toml: ") && !msg.contains('\n'),
                 "iteration {k}: {msg}"
@@ -165,4 +201,8 @@ fn fuzz_case_parser() {
             Err(_) => panic!("case parser panicked on iteration {k}: {text:?}"),
         }
     }
+    assert!(
+        accepted > 0 && accepted < iterations(),
+        "{accepted} accepted"
+    );
 }

@@ -206,7 +206,7 @@ impl Mesh {
             ));
         }
         let node_cells = build_node_cells(nodes.len(), &cells, &kinds);
-        let neighbours = build_neighbours(&cells, &kinds, &node_cells);
+        let neighbours = build_neighbours(&cells, &kinds, &node_cells, &cell_tags, &node_tags)?;
         if let Some(w) = seams(&nodes, &cells, &kinds, &neighbours) {
             warnings.push(w);
         }
@@ -383,25 +383,67 @@ fn build_node_cells(n_nodes: usize, cells: &[[u32; 4]], kinds: &[CellKind]) -> C
 }
 
 /// The cell across each edge, found among the cells around the edge's first
-/// node: no hashing, a few comparisons per edge.
-fn build_neighbours(cells: &[[u32; 4]], kinds: &[CellKind], node_cells: &Csr) -> Vec<[u32; 4]> {
+/// node: no hashing, a few comparisons per edge. Cells that overlap are an
+/// error: two on the same side of an edge, an edge of three cells, or two
+/// cells sharing two nodes that are an edge of one only.
+fn build_neighbours(
+    cells: &[[u32; 4]],
+    kinds: &[CellKind],
+    node_cells: &Csr,
+    cell_tags: &[u64],
+    node_tags: &[u64],
+) -> Result<Vec<[u32; 4]>, String> {
     let mut nb = vec![[NONE; 4]; cells.len()];
     for (ci, (c, k)) in cells.iter().zip(kinds).enumerate() {
         let k = k.nodes();
         for e in 0..k {
             let (a, b) = (c[e], c[(e + 1) % k]);
+            let overlap = |other: u32, how: &str| {
+                format!(
+                    "elements {} and {} overlap: {how} (nodes {} and {})",
+                    cell_tags[ci],
+                    cell_tags[other as usize],
+                    node_tags[a as usize],
+                    node_tags[b as usize]
+                )
+            };
+            let mut found = NONE;
             for &other in node_cells.row(a as usize) {
-                if other as usize != ci {
-                    let o = &cells[other as usize][..kinds[other as usize].nodes()];
-                    if o.contains(&b) {
-                        nb[ci][e] = other;
-                        break;
+                if other as usize == ci {
+                    continue;
+                }
+                let o = &cells[other as usize][..kinds[other as usize].nodes()];
+                let m = o.len();
+                let ia = o
+                    .iter()
+                    .position(|&n| n == a)
+                    .expect("a cell around a holds a");
+                if o[(ia + m - 1) % m] == b {
+                    // b -> a in the other: the cell across the edge
+                    if found != NONE {
+                        return Err(format!(
+                            "the edge of nodes {} and {} belongs to elements {}, {} and {}: cells overlap",
+                            node_tags[a as usize],
+                            node_tags[b as usize],
+                            cell_tags[ci],
+                            cell_tags[found as usize],
+                            cell_tags[other as usize]
+                        ));
                     }
+                    found = other;
+                } else if o[(ia + 1) % m] == b {
+                    return Err(overlap(
+                        other,
+                        "both lie on the same side of their shared edge",
+                    ));
+                } else if o.contains(&b) {
+                    return Err(overlap(other, "an edge of one is a diagonal of the other"));
                 }
             }
+            nb[ci][e] = found;
         }
     }
-    nb
+    Ok(nb)
 }
 
 /// Boundary edges that lie along another cell's boundary edge without

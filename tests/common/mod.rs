@@ -24,6 +24,13 @@ pub fn out_dir(name: &str) -> PathBuf {
     d
 }
 
+/// A fresh, existing folder for one test's files, under the same root.
+pub fn tmp(name: &str) -> PathBuf {
+    let d = out_dir(name);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
 /// The solver and its dynamic relaxation for a case of one model.
 pub fn solver<M: Material + TryFrom<AnyModel>, const NODES: usize>(
     case: &Case,
