@@ -13,13 +13,21 @@ import numpy as np
 import pyvista as pv
 
 
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+
+
 def check_all(mpm, check, tmp, same_readers):
-    # the quads run to collapse, so that particles cross cells and are
-    # reordered in memory: frames must still list them in seed order
-    for cells, h, load_max in (("quad", "0.5", "700e3"), ("tri", "1.0", "60e3")):
+    # both run to collapse, so that particles cross cells and are reordered
+    # in memory: frames must still list them in seed order. The Gmsh
+    # triangles have cells of many sizes, so that particle masses differ and
+    # a particle given another's place is seen.
+    runs = (
+        ("quad", ["--set", "mesh.block.h=0.5", "--set", "load.max=700e3"]),
+        ("tri", [os.path.join(ROOT, "cases", "footing-fig6-tri.toml"), "--set", "load.max=700e3"]),
+    )
+    for cells, args in runs:
         out = os.path.join(tmp, f"run-{cells}")
-        mpm("run", "-q", "--set", f"mesh.block.h={h}", "--set", f"mesh.block.cells={cells}",
-            "--set", f"load.max={load_max}", "--set", "output.every=20", "--out", out)
+        mpm("run", "-q", *args, "--set", "output.every=20", "--set", "stop.steps_after_collapse=10", "--out", out)
         summary = json.load(open(os.path.join(out, "summary.json")))
         rows = list(csv.DictReader(open(os.path.join(out, "load_displacement.csv"))))
         check(len(rows) == summary["load_steps"] + 1, f"{out}: a CSV row per load step and the self-weight stage")
@@ -39,7 +47,9 @@ def check_all(mpm, check, tmp, same_readers):
             check(p.n_points == summary["particles"], f"{out} t={t}: {p.n_points} particles vs {summary['particles']}")
             mass = np.asarray(p.point_data["mass"])
             mass0 = mass if mass0 is None else mass0
-            check(np.array_equal(mass, mass0), f"{out} t={t}: particle masses unchanged")
+            check(np.array_equal(mass, mass0), f"{out} t={t}: each particle keeps its mass")
+            if cells == "tri":
+                check(len(np.unique(mass)) > len(mass) // 10, f"{out}: particle masses differ ({len(np.unique(mass))} values)")
             for name in ("displacement", "velocity", "stress", "strain", "eps_p", "mean_stress",
                          "deviatoric_stress", "volume", "cell", "material"):
                 check(name in p.point_data and np.all(np.isfinite(p.point_data[name])), f"{out} t={t}: field {name}")

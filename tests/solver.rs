@@ -18,17 +18,22 @@ const COLUMN: &str = include_str!("../cases/column.toml");
 /// Linear cells have a strain constant over the cell's height, exact at its
 /// mid-height: that is where each particle's stress is compared.
 fn check_column(mode: &str, cells: &str, tol: f64) {
-    check_column_with(mode, cells, tol, &[]);
+    if cells == "tri" {
+        check_column_with::<3>(mode, cells, tol, &[]);
+    } else {
+        check_column_with::<4>(mode, cells, tol, &[]);
+    }
 }
 
-fn check_column_with(mode: &str, cells: &str, tol: f64, sets: &[&str]) {
+/// On `NODES`-node cells: 3 for a triangle mesh, as `mpm run` compiles it.
+fn check_column_with<const NODES: usize>(mode: &str, cells: &str, tol: f64, sets: &[&str]) {
     let mut all = vec![
         format!("solver.mode={mode}"),
         format!("mesh.block.cells={cells}"),
     ];
     all.extend(sets.iter().map(|s| s.to_string()));
     let case = Case::parse(Path::new("column.toml"), COLUMN, &all).unwrap();
-    let (mut s, mut dr): (Solver<Elastic, 4>, _) = common::solver(&case);
+    let (mut s, mut dr): (Solver<Elastic, NODES>, _) = common::solver(&case);
     dr.force_tolerance = 1e-6;
     dr.energy_tolerance = 1e-9;
     dr.max_steps = 200_000;
@@ -105,7 +110,7 @@ fn elastic_column_under_self_weight_large_deformation() {
 
 #[test]
 fn elastic_column_under_self_weight_with_adaptive_damping() {
-    check_column_with("large", "quad", 0.01, &["solver.adaptive_damping=true"]);
+    check_column_with::<4>("large", "quad", 0.01, &["solver.adaptive_damping=true"]);
 }
 
 #[test]
@@ -113,6 +118,7 @@ fn elastic_column_under_self_weight_triangles() {
     // One diagonal direction breaks the column's symmetry: the interior nodes
     // move sideways a little, 1.4% of rho g L in the top cells' stress.
     check_column("large", "tri", 0.02);
+    check_column("small", "tri", 0.02);
 }
 
 /// The elastic settlement under a small pressure with nu = 0.495: full
@@ -163,7 +169,17 @@ fn footing_default_case_is_near_pi_plus_2_and_a_finer_mesh_is_closer() {
     let coarse = footing(1.0);
     let default = footing(0.5);
     let err = |r: f64| (r / PI_PLUS_2 - 1.0).abs();
-    assert!(err(default) < 0.10, "default case: q_u/c = {default}");
+    // measured: 5.38 (+4.6%) on 0.5 m, 5.70 (+10.9%) on 1.0 m; at the case's
+    // force tolerance 0.01 the rounding alone moves q_u/c over about 2%
+    // (scripts/roundoff.py), and no more is allowed
+    assert!(
+        (5.26..=5.44).contains(&default),
+        "default case: q_u/c = {default}, measured 5.38"
+    );
+    assert!(
+        (5.58..=5.82).contains(&coarse),
+        "1.0 m: q_u/c = {coarse}, measured 5.70"
+    );
     assert!(
         err(default) < err(coarse),
         "0.5 m ({default}) must beat 1.0 m ({coarse})"

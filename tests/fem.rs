@@ -1,0 +1,166 @@
+//! The explicit solver against an independent linear FEM solve of the same
+//! problem, for each cell size the hot loops are compiled for: 3-node
+//! triangles with one particle at each centroid, and 4-node quads with
+//! particles at the 2 x 2 Gauss points. In small strain, with no EVS, the
+//! particles are the quadrature points of FEM, so dynamic relaxation must
+//! end at FEM's nodal displacements, to its tolerance.
+
+use mpm::case::Case;
+use mpm::material::{Elastic, Material};
+use mpm::solver::{Driver, Solver, Stage};
+mod common;
+
+/// A 4 x 2 m block under self-weight and a pressure on the footing, fixed at
+/// the bottom, rollers on the sides.
+fn case(cells: &str, per_cell: usize, placement: &str) -> Case {
+    let text = format!(
+        r#"
+[mesh.block]
+width = 4.0
+height = 2.0
+h = 0.25
+cells = "{cells}"
+footing = 1.0
+[particles]
+per_cell = {per_cell}
+placement = "{placement}"
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 10e6
+nu = 0.3
+density = 2000.0
+[[fixities]]
+group = "symmetry"
+x = true
+[[fixities]]
+group = "far"
+x = true
+[[fixities]]
+group = "bottom"
+x = true
+y = true
+[gravity]
+enabled = true
+[load]
+group = "footing"
+on = "nodes"
+increment = 50e3
+max = 50e3
+[solver]
+mode = "small"
+evs = false
+"#
+    );
+    Case::parse(std::path::Path::new("fem.toml"), &text, &[]).unwrap()
+}
+
+/// Solve K u = f by Cholesky, K dense and symmetric positive definite.
+fn cholesky_solve(mut k: Vec<Vec<f64>>, mut f: Vec<f64>) -> Vec<f64> {
+    let n = f.len();
+    for j in 0..n {
+        let d = (k[j][j] - (0..j).map(|m| k[j][m] * k[j][m]).sum::<f64>()).sqrt();
+        assert!(d > 0.0, "K is not positive definite");
+        k[j][j] = d;
+        for i in j + 1..n {
+            let s: f64 = (0..j).map(|m| k[i][m] * k[j][m]).sum();
+            k[i][j] = (k[i][j] - s) / d;
+        }
+    }
+    for i in 0..n {
+        f[i] = (f[i] - (0..i).map(|m| k[i][m] * f[m]).sum::<f64>()) / k[i][i];
+    }
+    for i in (0..n).rev() {
+        f[i] = (f[i] - (i + 1..n).map(|m| k[m][i] * f[m]).sum::<f64>()) / k[i][i];
+    }
+    f
+}
+
+fn against_fem<const NODES: usize>(cells: &str, per_cell: usize, placement: &str) {
+    let case = case(cells, per_cell, placement);
+    let (mut s, mut dr): (Solver<Elastic, NODES>, _) = common::solver(&case);
+    dr.force_tolerance = 1e-11;
+    dr.energy_tolerance = 1e-20;
+    dr.max_steps = 2_000_000;
+    s.loads.pressure = 50e3;
+    let r = dr.equilibrate(&mut s, Stage::Gravity, &|| false).unwrap();
+    assert!(r.converged, "no equilibrium in {} steps", r.iterations);
+
+    // FEM: K = sum V_p B_p^T D B_p over the quadrature points, f = the same
+    // nodal forces the solver applies (m_i g, the consistent pressure load)
+    let n = s.mesh.n_nodes();
+    let d = s.materials[0].elastic().matrix();
+    let mut k = vec![vec![0.0; 2 * n]; 2 * n];
+    for i in 0..s.particles.len() {
+        let nodes = s.shape.cell_nodes[s.particles.cell[i] as usize];
+        let g = s.shape.grad[i];
+        let v = s.particles.volume[i];
+        // B columns for node a: [dN/dx, 0, dN/dy] and [0, dN/dy, dN/dx]
+        let b = |a: usize, dof: usize| -> [f64; 3] {
+            if dof == 0 {
+                [g[a][0], 0.0, g[a][1]]
+            } else {
+                [0.0, g[a][1], g[a][0]]
+            }
+        };
+        for a in 0..NODES {
+            for da in 0..2 {
+                let ba = b(a, da);
+                for c in 0..NODES {
+                    for dc in 0..2 {
+                        let bc = b(c, dc);
+                        let mut kac = 0.0;
+                        for r in 0..3 {
+                            for q in 0..3 {
+                                kac += ba[r] * d[r][q] * bc[q];
+                            }
+                        }
+                        k[2 * nodes[a] as usize + da][2 * nodes[c] as usize + dc] += v * kac;
+                    }
+                }
+            }
+        }
+    }
+    let free: Vec<usize> = (0..2 * n)
+        .filter(|&q| s.grid.is_active[q / 2] && s.grid.free[q / 2][q % 2] == 1.0)
+        .collect();
+    let kf: Vec<Vec<f64>> = free
+        .iter()
+        .map(|&i| free.iter().map(|&j| k[i][j]).collect())
+        .collect();
+    let ff: Vec<f64> = free.iter().map(|&q| s.grid.f_ext[q / 2][q % 2]).collect();
+    assert!(ff.iter().any(|&f| f != 0.0));
+    let u = cholesky_solve(kf, ff);
+    let scale = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let mut worst = 0.0f64;
+    for (idx, &q) in free.iter().enumerate() {
+        let mpm = s.grid.u[q / 2][q % 2];
+        worst = worst.max((mpm - u[idx]).abs());
+    }
+    assert!(
+        worst < 1e-10 * scale,
+        "{cells}: nodal displacements differ from FEM by {worst:e} of {scale:e}"
+    );
+    // the fixed dofs did not move
+    for q in 0..2 * n {
+        if s.grid.free[q / 2][q % 2] == 0.0 {
+            assert_eq!(s.grid.u[q / 2][q % 2], 0.0);
+        }
+    }
+    eprintln!(
+        "{cells}: {} dofs, {} steps, |u_mpm - u_fem| / |u| = {:.1e}",
+        free.len(),
+        r.iterations,
+        worst / scale
+    );
+}
+
+#[test]
+fn triangles_with_one_particle_at_the_centroid_are_linear_fem() {
+    against_fem::<3>("tri", 1, "uniform");
+}
+
+#[test]
+fn quads_with_particles_at_the_gauss_points_are_linear_fem() {
+    against_fem::<4>("quad", 4, "gauss");
+}
