@@ -1,14 +1,9 @@
 //! `mpm plot`: load–displacement curves (q/c against settlement) to PNG,
-//! with the analytical q/c = pi + 2, and no Python.
+//! with the analytical q/c = pi + 2, drawn with plotters and no Python.
 
 use super::vtk::write_atomic;
-use embedded_graphics::mono_font::MonoTextStyle;
-use embedded_graphics::mono_font::ascii::{FONT_7X13, FONT_9X15_BOLD};
-use embedded_graphics::pixelcolor::Rgb888;
-use embedded_graphics::prelude::*;
-use embedded_graphics::primitives::{Line, PrimitiveStyle, PrimitiveStyleBuilder, Rectangle};
-use embedded_graphics::text::{Alignment, Text};
-use std::convert::Infallible;
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
 use std::path::Path;
 
 /// One curve: a legend label and (settlement, q/c) points.
@@ -17,72 +12,34 @@ pub struct Curve {
     pub points: Vec<(f64, f64)>,
 }
 
-struct Canvas {
-    w: u32,
-    h: u32,
-    rgb: Vec<u8>,
+/// DejaVu Sans cut down to the labels' characters (assets/FONT-LICENSE).
+const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans-subset.ttf");
+
+fn font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // the font is ours and known good: registering cannot fail
+        let _ = register_font("sans-serif", FontStyle::Normal, FONT);
+        let _ = register_font("sans-serif", FontStyle::Bold, FONT);
+    });
 }
 
-impl OriginDimensions for Canvas {
-    fn size(&self) -> Size {
-        Size::new(self.w, self.h)
-    }
-}
-
-impl DrawTarget for Canvas {
-    type Color = Rgb888;
-    type Error = Infallible;
-    fn draw_iter<I: IntoIterator<Item = Pixel<Rgb888>>>(
-        &mut self,
-        pixels: I,
-    ) -> Result<(), Infallible> {
-        for Pixel(p, c) in pixels {
-            if p.x >= 0 && p.y >= 0 && (p.x as u32) < self.w && (p.y as u32) < self.h {
-                let k = 3 * (p.y as usize * self.w as usize + p.x as usize);
-                self.rgb[k..k + 3].copy_from_slice(&[c.r(), c.g(), c.b()]);
-            }
-        }
-        Ok(())
-    }
-}
-
-const COLOURS: [Rgb888; 8] = [
-    Rgb888::new(31, 119, 180),
-    Rgb888::new(214, 39, 40),
-    Rgb888::new(44, 160, 44),
-    Rgb888::new(255, 127, 14),
-    Rgb888::new(148, 103, 189),
-    Rgb888::new(140, 86, 75),
-    Rgb888::new(227, 119, 194),
-    Rgb888::new(23, 190, 207),
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
 ];
-
-/// A step of 1, 2 or 5 times a power of ten giving about `n` ticks.
-fn nice_step(range: f64, n: f64) -> f64 {
-    let raw = range / n;
-    let p = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * p)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * p)
-}
-
-fn label(v: f64, step: f64) -> String {
-    let digits = (-step.log10().floor()).max(0.0) as usize;
-    format!("{v:.digits$}")
-}
 
 /// Draw the curves to `path`; `xmax` zooms the settlement axis.
 pub fn plot(curves: &[Curve], title: &str, xmax: Option<f64>, path: &Path) -> std::io::Result<()> {
+    font();
     let (w, h) = (900u32, 600u32);
-    let mut c = Canvas {
-        w,
-        h,
-        rgb: vec![255; (w * h * 3) as usize],
-    };
-    let (left, right, top, bottom) = (80i32, 30i32, 50i32, 60i32);
-    let (pw, ph) = (w as i32 - left - right, h as i32 - top - bottom);
+    let mut rgb = vec![255u8; (w * h * 3) as usize];
     let pi2 = std::f64::consts::PI + 2.0;
     let mut x1 = xmax.unwrap_or_else(|| {
         curves
@@ -99,113 +56,76 @@ pub fn plot(curves: &[Curve], title: &str, xmax: Option<f64>, path: &Path) -> st
         .flat_map(|c| c.points.iter().filter(in_range).map(|p| p.1))
         .fold(pi2, f64::max);
     let y1 = (ymax * 1.1).max(pi2 * 1.15);
-    let sx = |x: f64| left + ((x / x1) * pw as f64).round() as i32;
-    let sy = |y: f64| top + ph - ((y / y1) * ph as f64).round() as i32;
-    let black = Rgb888::BLACK;
-    let grey = Rgb888::new(220, 220, 220);
-    let text = MonoTextStyle::new(&FONT_7X13, black);
-    let (xs, ys) = (nice_step(x1, 8.0), nice_step(y1, 8.0));
-    let mut t = 0.0;
-    while t <= x1 * 1.0001 {
-        let _ = Line::new(Point::new(sx(t), top), Point::new(sx(t), top + ph))
-            .into_styled(PrimitiveStyle::with_stroke(grey, 1))
-            .draw(&mut c);
-        let _ = Text::with_alignment(
-            &label(t, xs),
-            Point::new(sx(t), top + ph + 18),
-            text,
-            Alignment::Center,
-        )
-        .draw(&mut c);
-        t += xs;
-    }
-    let mut t = 0.0;
-    while t <= y1 * 1.0001 {
-        let _ = Line::new(Point::new(left, sy(t)), Point::new(left + pw, sy(t)))
-            .into_styled(PrimitiveStyle::with_stroke(grey, 1))
-            .draw(&mut c);
-        let _ = Text::with_alignment(
-            &label(t, ys),
-            Point::new(left - 8, sy(t) + 4),
-            text,
-            Alignment::Right,
-        )
-        .draw(&mut c);
-        t += ys;
-    }
-    let frame = PrimitiveStyleBuilder::new()
-        .stroke_color(black)
-        .stroke_width(1)
-        .build();
-    let _ = Rectangle::new(Point::new(left, top), Size::new(pw as u32, ph as u32))
-        .into_styled(frame)
-        .draw(&mut c);
-    // the analytical collapse pressure
-    let dash = Rgb888::new(90, 90, 90);
-    let mut x = left;
-    while x < left + pw {
-        let _ = Line::new(
-            Point::new(x, sy(pi2)),
-            Point::new((x + 8).min(left + pw), sy(pi2)),
-        )
-        .into_styled(PrimitiveStyle::with_stroke(dash, 2))
-        .draw(&mut c);
-        x += 14;
-    }
-    let _ = Text::with_alignment(
-        "pi + 2 (Prandtl, Hill)",
-        Point::new(left + pw - 6, sy(pi2) - 6),
-        MonoTextStyle::new(&FONT_7X13, dash),
-        Alignment::Right,
-    )
-    .draw(&mut c);
-    for (k, curve) in curves.iter().enumerate() {
-        let colour = COLOURS[k % COLOURS.len()];
-        let style = PrimitiveStyle::with_stroke(colour, 2);
-        let mut prev: Option<(f64, f64)> = Some((0.0, 0.0));
-        for &(x, y) in &curve.points {
-            if let Some((px, py)) = prev
-                && px <= x1
-            {
-                // clip the segment at the zoom edge
-                let (cx, cy) = if x > x1 {
+    let failed = |e: DrawingAreaErrorKind<_>| std::io::Error::other(e.to_string());
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(failed)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(16)
+            .x_label_area_size(44)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.0..x1, 0.0..y1)
+            .map_err(failed)?;
+        chart
+            .configure_mesh()
+            .x_desc("settlement of the monitored point (m)")
+            .y_desc("q/c")
+            .label_style(("sans-serif", 14))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(failed)?;
+        let grey = RGBColor(90, 90, 90);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(0.0, pi2), (x1, pi2)],
+                8,
+                6,
+                grey.stroke_width(2),
+            ))
+            .map_err(failed)?
+            .label("pi + 2 (Prandtl, Hill)")
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], grey.stroke_width(2)));
+        for (k, curve) in curves.iter().enumerate() {
+            let colour = COLOURS[k % COLOURS.len()];
+            // from the origin, clipped at the zoom edge
+            let mut pts = vec![(0.0, 0.0)];
+            for &(x, y) in &curve.points {
+                let &(px, py) = pts.last().expect("not empty");
+                if px > x1 {
+                    break;
+                }
+                pts.push(if x > x1 {
                     (x1, py + (y - py) * (x1 - px) / (x - px))
                 } else {
                     (x, y)
-                };
-                let _ = Line::new(Point::new(sx(px), sy(py)), Point::new(sx(cx), sy(cy)))
-                    .into_styled(style)
-                    .draw(&mut c);
+                });
             }
-            prev = Some((x, y));
+            chart
+                .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
+                .map_err(failed)?
+                .label(curve.label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3))
+                });
         }
-        // legend at the lower right, clear of the curves' plateaus
-        let longest = curves.iter().map(|c| c.label.len()).max().unwrap_or(0) as i32;
-        let ly = top + ph - 14 - 18 * (curves.len() as i32 - 1 - k as i32);
-        let lx = (left + pw - 44 - 7 * longest).max(left + 8);
-        let _ = Line::new(Point::new(lx, ly - 4), Point::new(lx + 24, ly - 4))
-            .into_styled(PrimitiveStyle::with_stroke(colour, 3))
-            .draw(&mut c);
-        let _ = Text::new(&curve.label, Point::new(lx + 32, ly), text).draw(&mut c);
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(failed)?;
+        root.present().map_err(failed)?;
     }
-    let bold = MonoTextStyle::new(&FONT_9X15_BOLD, black);
-    let _ = Text::with_alignment(title, Point::new(w as i32 / 2, 28), bold, Alignment::Center)
-        .draw(&mut c);
-    let _ = Text::with_alignment(
-        "settlement of the monitored point (m)",
-        Point::new(left + pw / 2, h as i32 - 18),
-        text,
-        Alignment::Center,
-    )
-    .draw(&mut c);
-    let _ = Text::new("q/c", Point::new(12, top - 10), bold).draw(&mut c);
     write_atomic(path, |out| {
         let mut enc = png::Encoder::new(out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         let mut writer = enc.write_header().map_err(std::io::Error::other)?;
         writer
-            .write_image_data(&c.rgb)
+            .write_image_data(&rgb)
             .map_err(std::io::Error::other)?;
         writer.finish().map_err(std::io::Error::other)
     })
