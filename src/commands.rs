@@ -96,8 +96,8 @@ pub fn seed(
     let material: Vec<u16> = groups.iter().map(|&g| g.max(0) as u16).collect();
     let names: Vec<&str> = mesh.cell_sets.iter().map(|s| s.name.as_str()).collect();
     let t = Instant::now();
-    let p =
-        seed::seed(&mesh, placement, ppc, &rho, &material).map_err(|e| InputError::new(file, e))?;
+    let p = seed::seed(&mesh, placement, ppc, &rho, &material)
+        .map_err(|e| InputError::new(file, e.to_string()))?;
     let dt = t.elapsed().as_secs_f64();
     let vol: f64 = p.volume.iter().sum();
     let seeded: f64 = (0..mesh.n_cells())
@@ -134,7 +134,7 @@ pub fn plot_runs(
         .iter()
         .map(|r| plot::read_curve(r))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(CommandError::Other)?;
+        .map_err(|e| CommandError::Other(e.to_string()))?;
     plot::plot(&curves, title, xmax, png).map_err(cannot_write(png))?;
     Ok(format!("wrote {}\n", png.display()))
 }

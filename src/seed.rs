@@ -26,8 +26,19 @@ pub const SUPPORTED: &str = "uniform: 1, 4, 9, 10, 16, 25, 36 on both cell types
 /// Natural coordinates and weights (fractions of the cell in natural space).
 pub type Rule = Vec<([f64; 2], f64)>;
 
+/// A count of particles per cell that a placement cannot make.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "{per_cell} particles per cell is not supported for {placement} placement on {kind}; supported: {SUPPORTED}"
+)]
+pub struct Unsupported {
+    pub per_cell: usize,
+    pub placement: &'static str,
+    pub kind: &'static str,
+}
+
 /// The rule for a cell kind, or an error listing what is supported.
-pub fn rule(kind: CellKind, placement: Placement, per_cell: usize) -> Result<Rule, String> {
+pub fn rule(kind: CellKind, placement: Placement, per_cell: usize) -> Result<Rule, Unsupported> {
     let r = match (kind, placement) {
         (CellKind::Quad4, Placement::Uniform) => quad_uniform(per_cell),
         (CellKind::Tri3, Placement::Uniform) => tri_uniform(per_cell),
@@ -43,7 +54,11 @@ pub fn rule(kind: CellKind, placement: Placement, per_cell: usize) -> Result<Rul
             Placement::Uniform => "uniform",
             Placement::Gauss => "gauss",
         };
-        format!("{per_cell} particles per cell is not supported for {placement} placement on {kind}; supported: {SUPPORTED}")
+        Unsupported {
+            per_cell,
+            placement,
+            kind,
+        }
     })
 }
 
@@ -192,7 +207,7 @@ pub fn seed(
     per_cell: usize,
     density: &[f64],
     material: &[u16],
-) -> Result<Particles, String> {
+) -> Result<Particles, Unsupported> {
     // a rule for each kind of cell that gets particles (empty ones need none)
     let mut rules = [None, None];
     for kind in [CellKind::Tri3, CellKind::Quad4] {
@@ -396,7 +411,9 @@ mod tests {
 
     #[test]
     fn unsupported_counts_list_the_supported_ones() {
-        let e = rule(CellKind::Quad4, Placement::Uniform, 5).unwrap_err();
+        let e = rule(CellKind::Quad4, Placement::Uniform, 5)
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("5 particles per cell") && e.contains(SUPPORTED),
             "{e}"

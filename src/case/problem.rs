@@ -77,7 +77,7 @@ pub fn mesh(case: &Case, case_file: &Path) -> Result<Mesh, InputError> {
         (Some(f), _) => Ok(gmsh::read(f)?.0),
         (None, Some(b)) => b
             .mesh()
-            .map_err(|w| InputError::at(case_file, "mesh.block", w)),
+            .map_err(|e| InputError::at(case_file, "mesh.block", e.to_string())),
         (None, None) => Err(InputError::at(case_file, "mesh", "no mesh given")),
     }
 }
@@ -157,7 +157,7 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
         &density,
         &material,
     )
-    .map_err(|w| bad("particles.per_cell", w))?;
+    .map_err(|e| bad("particles.per_cell", e.to_string()))?;
     let materials: Vec<AnyModel> = case
         .materials
         .iter()

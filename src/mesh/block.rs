@@ -48,15 +48,38 @@ impl<'de> Deserialize<'de> for CellKind {
     }
 }
 
-fn divisions(len: f64, h: f64, what: &str) -> Result<usize, String> {
+/// Why a block cannot be meshed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BlockError {
+    #[error("{key} = {value} must be positive")]
+    NotPositive { key: &'static str, value: f64 },
+    #[error("air = {0} must be zero or positive")]
+    Air(f64),
+    #[error("{what} {len} is not a whole number of cells of size {h}")]
+    NotWhole {
+        what: &'static str,
+        len: f64,
+        h: f64,
+    },
+    #[error("{what} {len} / cell size {h} gives too many cells")]
+    TooMany {
+        what: &'static str,
+        len: f64,
+        h: f64,
+    },
+    #[error("footing half-width {footing} exceeds the width {width}")]
+    FootingTooWide { footing: f64, width: f64 },
+    #[error(transparent)]
+    Mesh(#[from] super::MeshError),
+}
+
+fn divisions(len: f64, h: f64, what: &'static str) -> Result<usize, BlockError> {
     let n = (len / h).round();
     if !(h > 0.0) || !(len > 0.0) || n < 1.0 || ((n * h - len).abs() > 1e-9 * len) {
-        return Err(format!(
-            "{what} {len} is not a whole number of cells of size {h}"
-        ));
+        return Err(BlockError::NotWhole { what, len, h });
     }
     if n > 1e5 {
-        return Err(format!("{what} {len} / cell size {h} gives too many cells"));
+        return Err(BlockError::TooMany { what, len, h });
     }
     Ok(n as usize)
 }
@@ -65,7 +88,7 @@ impl Block {
     /// Groups: `soil` (the cells below the surface), `air` (above it, if
     /// any), `symmetry` (x = 0), `far` (x = W), `bottom` (y = 0), `footing`
     /// (surface, x <= b), `surface` (surface, x >= b).
-    pub fn mesh(&self) -> Result<Mesh, String> {
+    pub fn mesh(&self) -> Result<Mesh, BlockError> {
         for (key, v) in [
             ("h", self.h),
             ("width", self.width),
@@ -73,11 +96,11 @@ impl Block {
             ("footing", self.footing),
         ] {
             if !(v > 0.0 && v.is_finite()) {
-                return Err(format!("{key} = {v} must be positive"));
+                return Err(BlockError::NotPositive { key, value: v });
             }
         }
         if !(self.air >= 0.0 && self.air.is_finite()) {
-            return Err(format!("air = {} must be zero or positive", self.air));
+            return Err(BlockError::Air(self.air));
         }
         let nx = divisions(self.width, self.h, "width")?;
         let ns = divisions(self.height, self.h, "height")?;
@@ -90,10 +113,10 @@ impl Block {
         let top = self.height + na as f64 * self.h;
         let nf = divisions(self.footing, self.h, "footing half-width")?;
         if nf > nx {
-            return Err(format!(
-                "footing half-width {} exceeds the width {}",
-                self.footing, self.width
-            ));
+            return Err(BlockError::FootingTooWide {
+                footing: self.footing,
+                width: self.width,
+            });
         }
         let id = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
         let mut raw = RawMesh::default();
@@ -161,7 +184,7 @@ impl Block {
             edges("surface", (nf..=nx).map(|i| id(i, ns)).collect()),
         ];
         raw.edge_sets.retain(|s| !s.edges.is_empty());
-        Mesh::new(raw)
+        Ok(Mesh::new(raw)?)
     }
 }
 
@@ -218,6 +241,11 @@ mod tests {
             footing: 0.75,
             ..Default::default()
         };
-        assert!(b.mesh().unwrap_err().contains("footing half-width 0.75"));
+        assert!(
+            b.mesh()
+                .unwrap_err()
+                .to_string()
+                .contains("footing half-width 0.75")
+        );
     }
 }

@@ -3,7 +3,21 @@
 //! section and the line.
 
 /// Where in the file, and what is wrong there.
-pub(super) type Fault = (String, String);
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{place}: {what}")]
+pub(super) struct Fault {
+    pub place: String,
+    pub what: String,
+}
+
+impl Fault {
+    pub fn new(place: impl Into<String>, what: impl Into<String>) -> Self {
+        Fault {
+            place: place.into(),
+            what: what.into(),
+        }
+    }
+}
 
 pub(super) struct Cursor<'a> {
     pub b: &'a [u8],
@@ -22,7 +36,7 @@ impl<'a> Cursor<'a> {
         binary: bool,
     ) -> Result<Self, Fault> {
         let at = super::gmsh::find_line(bytes, format!("${name}").as_bytes(), from)
-            .ok_or((format!("${name}"), format!("no ${name} section")))?;
+            .ok_or_else(|| Fault::new(format!("${name}"), format!("no ${name} section")))?;
         let mut c = Cursor {
             b: bytes,
             pos: at,
@@ -42,10 +56,7 @@ impl<'a> Cursor<'a> {
     }
 
     pub fn fault(&self, what: impl Into<String>) -> Fault {
-        (
-            format!("${} (line {})", self.section, self.line_no()),
-            what.into(),
-        )
+        Fault::new(format!("${} (line {})", self.section, self.line_no()), what)
     }
 
     pub fn token(&mut self) -> Option<&'a str> {

@@ -3,6 +3,7 @@
 //! into a [`RawMesh`] with the checks users need: element types, 2D-ness,
 //! missing nodes, and named physical groups.
 
+use super::cursor::Fault;
 use super::{CellKind, CellSet, EdgeSet, Mesh, NONE, NodeSet, RawMesh};
 use crate::error::InputError;
 use std::collections::HashMap;
@@ -98,9 +99,9 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Format), InputError> {
         ));
     }
     let data = match version.as_str() {
-        "4.1" => super::msh41::parse(bytes, binary).map_err(|(p, w)| fail(&p, w))?,
+        "4.1" => super::msh41::parse(bytes, binary).map_err(|f| fail(&f.place, f.what))?,
         "2.2" | "2.1" | "2.0" | "2" => {
-            super::msh22::parse(bytes, binary).map_err(|(p, w)| fail(&p, w))?
+            super::msh22::parse(bytes, binary).map_err(|f| fail(&f.place, f.what))?
         }
         "4" | "4.0" => return Err(fail("$MeshFormat", resave("MSH 4.0"))),
         v if v.starts_with('3') => return Err(fail("$MeshFormat", resave("MSH 3"))),
@@ -115,8 +116,8 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Format), InputError> {
     if let Some(body) = section_body(bytes, "PhysicalNames") {
         names = parse_physical_names(body).map_err(|w| fail("$PhysicalNames", w))?;
     }
-    let raw = assemble(GmshData { names, ..data }).map_err(|(p, w)| fail(&p, w))?;
-    let mesh = Mesh::new(raw).map_err(|w| InputError::new(path, w))?;
+    let raw = assemble(GmshData { names, ..data }).map_err(|f| fail(&f.place, f.what))?;
+    let mesh = Mesh::new(raw).map_err(|e| InputError::new(path, e.to_string()))?;
     Ok((mesh, Format { version, binary }))
 }
 
@@ -229,9 +230,9 @@ enum TagIndex {
 }
 
 impl TagIndex {
-    fn new(tags: &[u64]) -> Result<Self, (String, String)> {
+    fn new(tags: &[u64]) -> Result<Self, Fault> {
         let max = tags.iter().copied().max().unwrap_or(0);
-        let dup = |t: u64| ("$Nodes".to_string(), format!("node tag {t} appears twice"));
+        let dup = |t: u64| Fault::new("$Nodes", format!("node tag {t} appears twice"));
         if max as usize <= 4 * tags.len() + 1024 {
             let mut v = vec![NONE; max as usize + 1];
             for (i, &t) in tags.iter().enumerate() {
@@ -338,8 +339,8 @@ fn merge_repeated_cells(
 }
 
 /// Turn Gmsh's elements and groups into cells, edge sets and node sets.
-fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
-    let elements = |w: String| ("$Elements".to_string(), w);
+fn assemble(d: GmshData) -> Result<RawMesh, Fault> {
+    let elements = |w: String| Fault::new("$Elements", w);
     let index = TagIndex::new(&d.node_tags)?;
     let n_el = d.etype.len();
     let mut cell_of = vec![NONE; n_el];
@@ -410,8 +411,8 @@ fn assemble(d: GmshData) -> Result<RawMesh, (String, String)> {
         }
     }
     if zmax - zmin > 1e-9 * extent.max(1.0) {
-        return Err((
-            "$Nodes".into(),
+        return Err(Fault::new(
+            "$Nodes",
             format!(
                 "z is not constant (from {zmin} to {zmax}): mpm needs a flat 2D mesh in the xy plane"
             ),

@@ -94,6 +94,33 @@ impl Csr {
     }
 }
 
+/// Why a mesh cannot be computed on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    #[error("no 2D cells (3-node triangles or 4-node quads) in the mesh")]
+    NoCells,
+    #[error("element {tag}: zero area ({area:e})")]
+    ZeroArea { tag: u64, area: f64 },
+    #[error("element {tag}: inverted or non-convex quadrilateral (corner {corner} at node {node})")]
+    NonConvex { tag: u64, corner: usize, node: u64 },
+    #[error("elements {a} and {b} overlap: {how} (nodes {n1} and {n2})")]
+    Overlap {
+        a: u64,
+        b: u64,
+        how: &'static str,
+        n1: u64,
+        n2: u64,
+    },
+    #[error("the edge of nodes {n1} and {n2} belongs to elements {a}, {b} and {c}: cells overlap")]
+    EdgeOfThree {
+        n1: u64,
+        n2: u64,
+        a: u64,
+        b: u64,
+        c: u64,
+    },
+}
+
 /// A checked 2D mesh, every cell counter-clockwise with positive area.
 #[derive(Clone, Debug)]
 pub struct Mesh {
@@ -126,7 +153,7 @@ impl Mesh {
     /// Check a raw mesh and build its adjacency. Clockwise cells are
     /// reoriented (with a note); a degenerate or inverted cell is an error
     /// naming its tag.
-    pub fn new(raw: RawMesh) -> Result<Mesh, String> {
+    pub fn new(raw: RawMesh) -> Result<Mesh, MeshError> {
         let RawMesh {
             nodes,
             node_tags,
@@ -138,7 +165,7 @@ impl Mesh {
             mut warnings,
         } = raw;
         if raw_cells.is_empty() {
-            return Err("no 2D cells (3-node triangles or 4-node quads) in the mesh".into());
+            return Err(MeshError::NoCells);
         }
         let mut cells = Vec::with_capacity(raw_cells.len());
         let mut kinds = Vec::with_capacity(raw_cells.len());
@@ -171,7 +198,7 @@ impl Mesh {
             }
             let longest = longest2.sqrt();
             if area <= 1e-12 * longest2 || !area.is_finite() {
-                return Err(format!("element {tag}: zero area ({area:e})"));
+                return Err(MeshError::ZeroArea { tag, area });
             }
             if kind == CellKind::Quad4 {
                 // Every corner must turn left, or the bilinear map folds over.
@@ -181,11 +208,11 @@ impl Mesh {
                     let r = pts[(a + 1) % 4];
                     let cross = (q[0] - p[0]) * (r[1] - q[1]) - (q[1] - p[1]) * (r[0] - q[0]);
                     if cross <= 1e-12 * longest2 {
-                        return Err(format!(
-                            "element {tag}: inverted or non-convex quadrilateral (corner {} at node {})",
-                            a + 1,
-                            node_tags[conn[a] as usize]
-                        ));
+                        return Err(MeshError::NonConvex {
+                            tag,
+                            corner: a + 1,
+                            node: node_tags[conn[a] as usize],
+                        });
                     }
                 }
             }
@@ -392,20 +419,18 @@ fn build_neighbours(
     node_cells: &Csr,
     cell_tags: &[u64],
     node_tags: &[u64],
-) -> Result<Vec<[u32; 4]>, String> {
+) -> Result<Vec<[u32; 4]>, MeshError> {
     let mut nb = vec![[NONE; 4]; cells.len()];
     for (ci, (c, k)) in cells.iter().zip(kinds).enumerate() {
         let k = k.nodes();
         for e in 0..k {
             let (a, b) = (c[e], c[(e + 1) % k]);
-            let overlap = |other: u32, how: &str| {
-                format!(
-                    "elements {} and {} overlap: {how} (nodes {} and {})",
-                    cell_tags[ci],
-                    cell_tags[other as usize],
-                    node_tags[a as usize],
-                    node_tags[b as usize]
-                )
+            let overlap = |other: u32, how: &'static str| MeshError::Overlap {
+                a: cell_tags[ci],
+                b: cell_tags[other as usize],
+                how,
+                n1: node_tags[a as usize],
+                n2: node_tags[b as usize],
             };
             let mut found = NONE;
             for &other in node_cells.row(a as usize) {
@@ -421,14 +446,13 @@ fn build_neighbours(
                 if o[(ia + m - 1) % m] == b {
                     // b -> a in the other: the cell across the edge
                     if found != NONE {
-                        return Err(format!(
-                            "the edge of nodes {} and {} belongs to elements {}, {} and {}: cells overlap",
-                            node_tags[a as usize],
-                            node_tags[b as usize],
-                            cell_tags[ci],
-                            cell_tags[found as usize],
-                            cell_tags[other as usize]
-                        ));
+                        return Err(MeshError::EdgeOfThree {
+                            n1: node_tags[a as usize],
+                            n2: node_tags[b as usize],
+                            a: cell_tags[ci],
+                            b: cell_tags[found as usize],
+                            c: cell_tags[other as usize],
+                        });
                     }
                     found = other;
                 } else if o[(ia + 1) % m] == b {
@@ -582,11 +606,11 @@ mod tests {
     fn zero_area_and_inverted_cells_are_errors_naming_the_tag() {
         let mut r = two_cells();
         r.nodes[4] = [1.0, 0.5]; // triangle collapses onto the shared edge
-        let e = Mesh::new(r).unwrap_err();
+        let e = Mesh::new(r).unwrap_err().to_string();
         assert!(e.contains("element 11") && e.contains("zero area"), "{e}");
         let mut r = two_cells();
         r.nodes[2] = [0.2, 0.2]; // quad corner pushed inside: non-convex
-        let e = Mesh::new(r).unwrap_err();
+        let e = Mesh::new(r).unwrap_err().to_string();
         assert!(e.contains("element 10") && e.contains("non-convex"), "{e}");
     }
 }

@@ -15,9 +15,9 @@ type Physicals = HashMap<(i32, i32), Vec<i32>>;
 
 pub(super) fn parse(bytes: &[u8], binary: bool) -> Result<GmshData, Fault> {
     if find_line(bytes, b"$PartitionedEntities", 0).is_some() {
-        return Err((
-            "$PartitionedEntities".into(),
-            "partitioned meshes are not supported: save the mesh unpartitioned (Mesh.PartitionSplitMeshFiles = 0, no partitioning)".into(),
+        return Err(Fault::new(
+            "$PartitionedEntities",
+            "partitioned meshes are not supported: save the mesh unpartitioned (Mesh.PartitionSplitMeshFiles = 0, no partitioning)",
         ));
     }
     let mut fmt = Cursor::section(bytes, "MeshFormat", 0, false)?;
@@ -132,8 +132,8 @@ fn nodes(d: &mut GmshData, mut c: Cursor) -> Result<usize, Fault> {
         }
     }
     if d.node_tags.len() as u64 != total {
-        return Err((
-            "$Nodes".into(),
+        return Err(Fault::new(
+            "$Nodes",
             format!(
                 "header says {total} nodes, the blocks hold {}",
                 d.node_tags.len()
@@ -181,8 +181,8 @@ fn elements(d: &mut GmshData, physicals: &Physicals, mut c: Cursor) -> Result<()
         read += n as u64;
     }
     if read != total {
-        return Err((
-            "$Elements".into(),
+        return Err(Fault::new(
+            "$Elements",
             format!("header says {total} elements, the blocks hold {read}"),
         ));
     }

@@ -131,33 +131,42 @@ pub fn plot(curves: &[Curve], title: &str, xmax: Option<f64>, path: &Path) -> st
     })
 }
 
+/// A run folder's table that cannot be plotted.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {what}", path.display())]
+pub struct CurveError {
+    pub path: std::path::PathBuf,
+    pub what: String,
+}
+
 /// The curve of a run folder: its `load_displacement.csv` (load steps only).
-pub fn read_curve(dir: &Path) -> Result<Curve, String> {
+pub fn read_curve(dir: &Path) -> Result<Curve, CurveError> {
     let csv = dir.join("load_displacement.csv");
-    let text = std::fs::read_to_string(&csv)
-        .map_err(|e| format!("{}: cannot read: {e}", csv.display()))?;
+    let fail = |what: String| CurveError {
+        path: csv.clone(),
+        what,
+    };
+    let text = std::fs::read_to_string(&csv).map_err(|e| fail(format!("cannot read: {e}")))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines
         .next()
-        .ok_or(format!("{}: empty", csv.display()))?
+        .ok_or_else(|| fail("empty".into()))?
         .split(',')
         .collect();
     let col = |name: &str| {
         header
             .iter()
             .position(|h| *h == name)
-            .ok_or(format!("{}: no column {name}", csv.display()))
+            .ok_or_else(|| fail(format!("no column {name}")))
     };
     let (ks, qc, s) = (col("load_step")?, col("q_over_c")?, col("settlement_m")?);
     let mut points = Vec::new();
     for (i, l) in lines.enumerate() {
         let f: Vec<&str> = l.split(',').collect();
         let num = |k: usize| {
-            f.get(k).and_then(|v| v.parse::<f64>().ok()).ok_or(format!(
-                "{}: line {}: bad number",
-                csv.display(),
-                i + 2
-            ))
+            f.get(k)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| fail(format!("line {}: bad number", i + 2)))
         };
         if num(ks)? > 0.0 {
             points.push((num(s)?, num(qc)?));
