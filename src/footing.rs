@@ -37,18 +37,23 @@ impl Reference {
 /// The two ultimate loads of the benchmark (its section 3).
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Ultimate {
-    /// First pressure where ds/dq exceeds `factor` times its initial value.
+    /// First pressure where ds/dq exceeds `factor` times its initial value
+    /// (under displacement control: where the reaction's slope falls below
+    /// 1/`factor` of the first step's, the plateau).
     pub tangent: Option<f64>,
+    /// The settlement there.
+    pub tangent_settlement: Option<f64>,
     /// Last pressure whose load step converged.
     pub convergence: Option<f64>,
 }
 
-/// Tangent slope ratio defining the tangent ultimate load.
+/// The benchmark's tangent slope ratio defining the tangent ultimate load.
 pub const TANGENT_FACTOR: f64 = 100.0;
 
 /// Both ultimate loads of a load-displacement curve (the self-weight stage,
-/// load step 0, is left out).
-pub fn ultimate(records: &[StepRecord]) -> Ultimate {
+/// load step 0, is left out); the tangent one where ds/dq first exceeds
+/// `factor` times the first step's.
+pub fn ultimate(records: &[StepRecord], factor: f64) -> Ultimate {
     let steps: Vec<&StepRecord> = records.iter().filter(|r| r.load_step > 0).collect();
     let mut out = Ultimate {
         convergence: steps
@@ -64,8 +69,9 @@ pub fn ultimate(records: &[StepRecord]) -> Ultimate {
         let slope = (r.settlement - s0) / (r.pressure - q0);
         match initial {
             None => initial = Some(slope),
-            Some(i) if slope > TANGENT_FACTOR * i && i > 0.0 => {
+            Some(i) if slope > factor * i && i > 0.0 => {
                 out.tangent = Some(r.pressure);
+                out.tangent_settlement = Some(r.settlement);
                 break;
             }
             _ => {}
@@ -78,9 +84,9 @@ pub fn ultimate(records: &[StepRecord]) -> Ultimate {
 
 /// Stop `after` load steps past the tangent collapse: the answer is known,
 /// and the run past it (most of its time steps) is skipped.
-pub fn stop_after_collapse(records: &[StepRecord], after: Option<usize>) -> Control {
+pub fn stop_after_collapse(records: &[StepRecord], after: Option<usize>, factor: f64) -> Control {
     if let Some(after) = after
-        && let Some(q) = ultimate(records).tangent
+        && let Some(q) = ultimate(records, factor).tangent
         && records.iter().filter(|r| r.pressure > q).count() >= after
     {
         return Control::Stop(StopReason::Collapse { pressure: q });
@@ -136,15 +142,21 @@ mod tests {
             s += if k <= 10 { 2e-3 } else { 0.4 };
             r.push(rec(k, 2e3 * k as f64, s, k < 14));
         }
-        let u = ultimate(&r);
+        let u = ultimate(&r, TANGENT_FACTOR);
         assert_eq!(u.tangent, Some(22e3));
         assert_eq!(u.convergence, Some(26e3));
-        assert_eq!(stop_after_collapse(&r[..13], Some(2)), Control::Continue);
         assert_eq!(
-            stop_after_collapse(&r[..14], Some(2)),
+            stop_after_collapse(&r[..13], Some(2), TANGENT_FACTOR),
+            Control::Continue
+        );
+        assert_eq!(
+            stop_after_collapse(&r[..14], Some(2), TANGENT_FACTOR),
             Control::Stop(StopReason::Collapse { pressure: 22e3 })
         );
-        assert_eq!(stop_after_collapse(&r, None), Control::Continue);
+        assert_eq!(
+            stop_after_collapse(&r, None, TANGENT_FACTOR),
+            Control::Continue
+        );
     }
 
     #[test]

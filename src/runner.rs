@@ -118,6 +118,7 @@ impl MaterialJob for Job<'_> {
 struct Watch<'a> {
     folder: &'a mut RunFolder,
     steps_after_collapse: Option<usize>,
+    tangent_factor: f64,
 }
 
 impl Observer for Watch<'_> {
@@ -127,6 +128,7 @@ impl Observer for Watch<'_> {
         Ok(footing::stop_after_collapse(
             records,
             self.steps_after_collapse,
+            self.tangent_factor,
         ))
     }
 
@@ -185,6 +187,7 @@ impl Job<'_> {
             &mut Watch {
                 folder: &mut folder,
                 steps_after_collapse: case.stop.steps_after_collapse,
+                tangent_factor: case.ultimate.tangent_factor,
             },
         )
         .map_err(output_error(&opts.out))?;
@@ -195,7 +198,7 @@ impl Job<'_> {
         let eps_p = || solver.plastic_strain();
         let view = solver.view(Some(&driver.explicit.velocity), &eps_p);
         folder.frame(&view, last).map_err(output_error(&opts.out))?;
-        let ultimate = footing::ultimate(&records);
+        let ultimate = footing::ultimate(&records, case.ultimate.tangent_factor);
         let over_c = |q: Option<f64>| q.zip(cohesion).map(|(q, c)| q / c);
         let qu_over_c = over_c(ultimate.tangent);
         let compute = (wall - folder.write_seconds).max(1e-9);
@@ -229,6 +232,14 @@ impl Job<'_> {
             stop,
             threads: rayon::current_num_threads(),
             warnings,
+            tangent_factor: case.ultimate.tangent_factor,
+            qu_settlement_m: ultimate.tangent_settlement,
+            control: if case.displacement.is_some() {
+                "displacement"
+            } else {
+                "load"
+            }
+            .into(),
         };
         let path = opts.out.join("summary.json");
         let json = serde_json::to_string_pretty(&summary).expect("summary serialises");

@@ -169,16 +169,16 @@ fn footing_default_case_is_near_pi_plus_2_and_a_finer_mesh_is_closer() {
     let coarse = footing(1.0);
     let default = footing(0.5);
     let err = |r: f64| (r / PI_PLUS_2 - 1.0).abs();
-    // measured: 5.38 (+4.6%) on 0.5 m, 5.70 (+10.9%) on 1.0 m; at the case's
-    // force tolerance 0.01 the rounding alone moves q_u/c over about 2%
-    // (scripts/roundoff.py), and no more is allowed
+    // measured: 5.30 (+3.1%) on 0.5 m, 5.62 (+9.3%) on 1.0 m; solver
+    // settings and rounding move them by 0.2% (scripts/invariance.py), and a
+    // 2 kPa step is 0.4%: no more is allowed
     assert!(
-        (5.26..=5.44).contains(&default),
-        "default case: q_u/c = {default}, measured 5.38"
+        (5.28..=5.32).contains(&default),
+        "default case: q_u/c = {default}, measured 5.30"
     );
     assert!(
-        (5.58..=5.82).contains(&coarse),
-        "1.0 m: q_u/c = {coarse}, measured 5.70"
+        (5.60..=5.64).contains(&coarse),
+        "1.0 m: q_u/c = {coarse}, measured 5.62"
     );
     assert!(
         err(default) < err(coarse),
@@ -216,10 +216,70 @@ fn faster_answers_give_the_same_ultimate_load() {
         "{:?}",
         early.stop
     );
+    // to 1% of each increment the run ends soon after the collapse anyway
+    // (a step that does not converge): the early stop saves those steps
     assert!(
-        early.time_steps * 2 < full.time_steps,
+        early.time_steps < full.time_steps,
         "{} vs {}",
         early.time_steps,
         full.time_steps
     );
+}
+
+/// Displacement control on 0.2 m quads, small strain: the reaction's
+/// plateau is Prandtl's pi + 2 for a smooth and for a rough footing, within
+/// 3%; the reaction rises with every step, steeply at first (the soil at the
+/// footing's edge yields from the first steps: the second is just short of
+/// twice the first).
+#[test]
+fn displacement_control_smooth_and_rough_reach_pi_plus_2() {
+    for (name, measured) in [("smooth", 5.09), ("rough", 5.27)] {
+        let file = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("cases/footing-displacement-{name}.toml"));
+        let case = Case::read(
+            &file,
+            &["output.particles=false".into(), "output.grid=false".into()],
+        )
+        .unwrap();
+        let out = out_dir(&format!("displacement-{name}"));
+        let s = run(
+            &case,
+            &file,
+            &RunOptions {
+                out: out.clone(),
+                progress: false,
+            },
+        )
+        .unwrap();
+        let csv = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
+        let rows: Vec<Vec<f64>> = csv
+            .lines()
+            .skip(2)
+            .map(|l| l.split(',').filter_map(|v| v.parse().ok()).collect())
+            .collect();
+        // pressure_kpa, q_over_c, settlement_m: the first two steps are elastic
+        let (q1, s1, q2, s2) = (rows[0][1], rows[0][3], rows[1][1], rows[1][3]);
+        assert!((s2 - 2.0 * s1).abs() < 1e-12, "settlement steps {s1}, {s2}");
+        assert!(
+            q1 > 0.0 && q2 / q1 > 1.9 && q2 / q1 <= 2.0,
+            "{name}: first reactions {q1}, {q2} kPa"
+        );
+        // each step is solved to 1% of an increment's force, the first's
+        for w in rows.windows(2) {
+            assert!(
+                w[1][1] >= w[0][1] - 0.01 * q1,
+                "{name}: the reaction fell: {w:?}"
+            );
+        }
+        let end = s.qu_convergence_over_c.expect("a reaction at the end");
+        let plateau = s.qu_over_c.expect("a plateau");
+        for q in [end, plateau] {
+            assert!((q / PI_PLUS_2 - 1.0).abs() < 0.03, "{name}: q/c = {q}");
+        }
+        assert!(
+            (end - measured).abs() < 0.01,
+            "{name}: {end}, measured {measured}"
+        );
+        assert!(plateau <= end && s.qu_settlement_m.unwrap() < 0.05);
+    }
 }

@@ -42,6 +42,7 @@ y = true
 mode = "small"
 evs = false
 damping = 0.0
+adaptive_damping = false
 [monitor]
 point = [1.0, 0.025]
 "#;

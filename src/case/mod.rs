@@ -13,7 +13,7 @@ use crate::footing::Reference;
 use crate::material::ModelSpec;
 use crate::mesh::block::Block;
 use crate::seed::Placement;
-use crate::solver::{InitialStress, LoadOn, Mode};
+use crate::solver::{Criterion, InitialStress, LoadOn, Mode};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -37,10 +37,14 @@ pub struct Case {
     #[serde(default)]
     pub gravity: GravityOptions,
     pub load: Option<LoadOptions>,
+    /// Displacement control, in place of `[load]`.
+    pub displacement: Option<DisplacementOptions>,
     #[serde(default)]
     pub solver: SolverOptions,
     #[serde(default)]
     pub stop: StopOptions,
+    #[serde(default)]
+    pub ultimate: UltimateOptions,
     #[serde(default)]
     pub monitor: Monitor,
     #[serde(default)]
@@ -132,6 +136,21 @@ pub struct LoadOptions {
     pub max: f64,
 }
 
+/// The nodes of a 1D group pushed down in settlement steps; the reaction
+/// over the group's length is the pressure.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisplacementOptions {
+    pub group: String,
+    /// Settlement per step, m.
+    pub increment: f64,
+    /// Largest settlement, m.
+    pub max: f64,
+    /// A rough footing holds its nodes sideways; a smooth one lets them slide.
+    #[serde(default)]
+    pub rough: bool,
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverOptions {
@@ -147,6 +166,9 @@ pub struct SolverOptions {
     pub adaptive_damping: bool,
     pub force_tolerance: f64,
     pub energy_tolerance: f64,
+    /// What the errors are measured against: `"increment"` (the load step's
+    /// force and work) or `"total"` (the benchmark's whole force).
+    pub criterion: Criterion,
     /// Time steps allowed per load step before it counts as not converged.
     pub max_steps_per_load_step: usize,
     /// Rayon threads; 0 for all cores.
@@ -160,9 +182,10 @@ impl Default for SolverOptions {
             evs: true,
             courant: 0.9,
             damping: 0.75,
-            adaptive_damping: false,
+            adaptive_damping: true,
             force_tolerance: 0.01,
             energy_tolerance: 0.01,
+            criterion: Criterion::Increment,
             max_steps_per_load_step: 20_000,
             threads: 0,
         }
@@ -178,6 +201,27 @@ pub struct StopOptions {
     /// the headline answer is then known, and the run past collapse (most of
     /// its time steps) is skipped.
     pub steps_after_collapse: Option<usize>,
+}
+
+/// How the ultimate load is read off the curve.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct UltimateOptions {
+    /// q_u (tangent) is the first pressure where ds/dq exceeds this many
+    /// times the first load step's slope.
+    pub tangent_factor: f64,
+    /// Solve the first load step to 1e-4 of its increment, whatever the
+    /// tolerance: the slope it gives is the reference.
+    pub tight_reference: bool,
+}
+
+impl Default for UltimateOptions {
+    fn default() -> Self {
+        UltimateOptions {
+            tangent_factor: crate::footing::TANGENT_FACTOR,
+            tight_reference: true,
+        }
+    }
 }
 
 /// The particle nearest this point is the monitored one.

@@ -8,7 +8,8 @@ use crate::material::{AnyModel, Material};
 use crate::mesh::{CellKind, Mesh, gmsh};
 use crate::seed;
 use crate::solver::{
-    DynamicRelaxation, Explicit, Formulation, Gravity, Loading, Mode, Problem, Solver, SurfaceLoad,
+    Criterion, Driven, DynamicRelaxation, Explicit, Formulation, Gravity, Loading, Mode,
+    PrescribedSettlement, Problem, Solver, SurfaceLoad,
 };
 use std::path::Path;
 
@@ -22,6 +23,7 @@ pub struct Relaxation {
     pub force_tolerance: f64,
     pub energy_tolerance: f64,
     pub max_steps: usize,
+    pub criterion: Criterion,
 }
 
 /// A case, ready to solve.
@@ -67,6 +69,8 @@ impl Relaxation {
             force_tolerance: self.force_tolerance,
             energy_tolerance: self.energy_tolerance,
             max_steps: self.max_steps,
+            criterion: self.criterion,
+            reaction_per_settlement: 0.0,
         }
     }
 }
@@ -150,6 +154,31 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             })
         }
     };
+    let prescribed = match &case.displacement {
+        None => None,
+        Some(d) => {
+            let set = mesh.edge_set(&d.group).ok_or_else(|| {
+                bad(
+                    "displacement.group",
+                    format!("no 1D group {:?} in the mesh; {}", d.group, known()),
+                )
+            })?;
+            let width = set
+                .edges
+                .iter()
+                .map(|&[a, b]| {
+                    let (p, q) = (mesh.nodes[a as usize], mesh.nodes[b as usize]);
+                    (q[0] - p[0]).hypot(q[1] - p[1])
+                })
+                .sum();
+            Some(PrescribedSettlement {
+                nodes: set.nodes.clone(),
+                rough: d.rough,
+                width,
+                name: d.group.clone(),
+            })
+        }
+    };
     let particles = seed::seed(
         &mesh,
         case.particles.placement,
@@ -172,6 +201,7 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
         initial_stress: case.gravity.initial_stress,
     });
     problem.load = load;
+    problem.prescribed = prescribed;
     problem.monitor = case.monitor.point;
     let s = &case.solver;
     Ok(Setup {
@@ -187,12 +217,27 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             force_tolerance: s.force_tolerance,
             energy_tolerance: s.energy_tolerance,
             max_steps: s.max_steps_per_load_step,
+            criterion: s.criterion,
         },
         loading: Loading {
             gravity: case.gravity.enabled,
-            increment: case.load.as_ref().map_or(0.0, |l| l.increment),
-            max_pressure: case.load.as_ref().map_or(0.0, |l| l.max),
+            driven: if case.displacement.is_some() {
+                Driven::Settlement
+            } else {
+                Driven::Pressure
+            },
+            increment: match (&case.load, &case.displacement) {
+                (Some(l), _) => l.increment,
+                (None, Some(d)) => d.increment,
+                _ => 0.0,
+            },
+            max_pressure: match (&case.load, &case.displacement) {
+                (Some(l), _) => l.max,
+                (None, Some(d)) => d.max,
+                _ => 0.0,
+            },
             max_settlement: case.stop.max_settlement,
+            tight_reference: case.ultimate.tight_reference,
         },
     })
 }

@@ -231,6 +231,29 @@ impl Case {
                 return bad(&key("load", "max"), "more than a million load steps".into());
             }
         }
+        if let Some(d) = &self.displacement {
+            if self.load.is_some() {
+                return bad(
+                    &key("displacement", "group"),
+                    "give [load] or [displacement], not both".into(),
+                );
+            }
+            if !(d.increment > 0.0 && d.increment.is_finite()) {
+                return bad(
+                    &key("displacement", "increment"),
+                    format!("increment = {} must be positive", d.increment),
+                );
+            }
+            if !(d.max >= d.increment && d.max.is_finite()) || d.max / d.increment > 1e6 {
+                return bad(
+                    &key("displacement", "max"),
+                    format!(
+                        "max = {} must be at least the increment, and within a million steps",
+                        d.max
+                    ),
+                );
+            }
+        }
         if self.gravity.enabled && !(self.gravity.g > 0.0 && self.gravity.g.is_finite()) {
             return bad(
                 &key("gravity", "g"),
@@ -255,6 +278,15 @@ impl Case {
                     ),
                 );
             }
+        }
+        if !(self.ultimate.tangent_factor > 1.0 && self.ultimate.tangent_factor.is_finite()) {
+            return bad(
+                &key("ultimate", "tangent_factor"),
+                format!(
+                    "tangent_factor = {} must be above 1",
+                    self.ultimate.tangent_factor
+                ),
+            );
         }
         if self.particles.per_cell == 0 {
             return bad(&key("particles", "per_cell"), "must be at least 1".into());

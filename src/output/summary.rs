@@ -41,6 +41,12 @@ pub struct Summary {
     pub threads: usize,
     /// Things about the case a user should know (e.g. hourglass-prone integration).
     pub warnings: Vec<String>,
+    /// q_u (tangent) is where ds/dq passes this many times the first slope.
+    pub tangent_factor: f64,
+    /// The settlement at which q_u (tangent) is reached, m.
+    pub qu_settlement_m: Option<f64>,
+    /// "load" (pressure steps) or "displacement" (settlement steps).
+    pub control: String,
 }
 
 impl Summary {
@@ -49,18 +55,38 @@ impl Summary {
         let mut s = String::new();
         let q =
             |kpa: Option<f64>| describe_load(kpa.map(|q| q * 1e3), self.cohesion, self.reference);
-        s.push_str(&format!(
-            "ultimate load q_u (tangent, ds/dq > 100x initial): {}\n",
-            q(self.qu_tangent_kpa)
-        ));
-        s.push_str(&format!(
-            "ultimate load q_u (last converged step):        {}\n",
-            q(self.qu_convergence_kpa)
-        ));
-        s.push_str(&format!(
-            "settlement at the monitored point: {:.4} m\n",
-            self.settlement_m
-        ));
+        let at = self
+            .qu_settlement_m
+            .map_or(String::new(), |s| format!(", at a settlement of {s:.4} m"));
+        if self.control == "displacement" {
+            s.push_str(&format!(
+                "ultimate load q_u (plateau, dq/ds < 1/{} of the first step's): {}{at}\n",
+                self.tangent_factor,
+                q(self.qu_tangent_kpa)
+            ));
+            s.push_str(&format!(
+                "reaction at the last converged step:                    {}\n",
+                q(self.qu_convergence_kpa)
+            ));
+            s.push_str(&format!(
+                "settlement of the footing: {:.4} m\n",
+                self.settlement_m
+            ));
+        } else {
+            s.push_str(&format!(
+                "ultimate load q_u (tangent, ds/dq > {}x initial): {}{at}\n",
+                self.tangent_factor,
+                q(self.qu_tangent_kpa)
+            ));
+            s.push_str(&format!(
+                "ultimate load q_u (last converged step):        {}\n",
+                q(self.qu_convergence_kpa)
+            ));
+            s.push_str(&format!(
+                "settlement at the monitored point: {:.4} m\n",
+                self.settlement_m
+            ));
+        }
         let stop = match &self.stop {
             StopReason::MaxLoad => "the maximum load was reached".to_string(),
             StopReason::NotConverged { pressure } => format!(

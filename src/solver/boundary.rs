@@ -33,6 +33,11 @@ pub struct Loads {
     pub nodal: Vec<[f64; 2]>,
     /// The nodes whose `nodal` is not zero.
     pub loaded_nodes: Vec<u32>,
+    /// Displacement control: the nodes pushed down, the settlement they
+    /// are at now (m, downward positive), and the width it acts over.
+    pub prescribed: Vec<u32>,
+    pub settlement: f64,
+    pub width: f64,
 }
 
 impl Loads {
@@ -79,6 +84,52 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
                 }
             }
         }
+    }
+
+    /// The pressure the pushed-down nodes carry: the soil's push back up on
+    /// them, F_ext - F_int vertically, over the loaded width, Pa.
+    pub fn reaction_pressure(&self) -> f64 {
+        let g = &self.grid;
+        let r: f64 = self
+            .loads
+            .prescribed
+            .iter()
+            .map(|&n| n as usize)
+            .filter(|&n| g.is_active[n])
+            .map(|n| g.f_ext[n][1] - g.f_int[n][1])
+            .sum();
+        r / self.loads.width
+    }
+
+    /// |dF_ext / dq| over the free dofs: the nodal force of a unit pressure
+    /// where it acts now, the measure of a load increment.
+    pub fn load_per_pressure(&self) -> f64 {
+        let mut f: Vec<(u32, [f64; 2])> = Vec::new();
+        for lp in &self.loads.points {
+            for a in 0..NODES {
+                f.push((lp.nodes[a], [lp.n[a] * lp.force[0], lp.n[a] * lp.force[1]]));
+            }
+        }
+        for &n in &self.loads.loaded_nodes {
+            if self.grid.is_active[n as usize] {
+                f.push((n, self.loads.nodal[n as usize]));
+            }
+        }
+        f.sort_by_key(|&(n, _)| n);
+        let mut sum2 = 0.0;
+        let mut k = 0;
+        while k < f.len() {
+            let n = f[k].0;
+            let mut t = [0.0; 2];
+            while k < f.len() && f[k].0 == n {
+                t[0] += f[k].1[0];
+                t[1] += f[k].1[1];
+                k += 1;
+            }
+            let free = self.grid.free[n as usize];
+            sum2 += (t[0] * free[0]).powi(2) + (t[1] * free[1]).powi(2);
+        }
+        sum2.sqrt()
     }
 
     /// Traction on the particles nearest each loaded edge, or consistent

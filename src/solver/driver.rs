@@ -11,9 +11,16 @@ use crate::material::Material;
 pub enum Stage {
     /// The self-weight, applied at once.
     Gravity,
-    /// The surface pressure raised from `from` to `to`, Pa.
-    Load { from: f64, to: f64 },
+    /// The surface pressure raised from `from` to `to`, Pa. The first load
+    /// step is the `reference` of the load-settlement slope, and is solved
+    /// tightly whatever the run's tolerance.
+    Load { from: f64, to: f64, reference: bool },
+    /// The prescribed nodes pushed down from settlement `from` to `to`, m.
+    Settlement { from: f64, to: f64, reference: bool },
 }
+
+/// The tolerance of the reference step: its slope measures the others'.
+pub const REFERENCE_TOLERANCE: f64 = 1e-4;
 
 /// How a stage ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,44 +59,125 @@ pub trait Driver<M: Material, const NODES: usize> {
     }
 }
 
+/// What the errors of a stage are measured against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Criterion {
+    /// What the stage changed: the force of the load increment (the
+    /// self-weight in the gravity stage), and the work done in the stage.
+    Increment,
+    /// The whole external force and the work since the self-weight, as the
+    /// benchmark (and Anura3D) define them: near collapse the pressure step
+    /// is a small part of the force, and a stage passes far from equilibrium.
+    Total,
+}
+
 /// Dynamic relaxation: explicit time steps, damped, until the force error
-/// |F_ext - F_int| / |F_ext| and the energy error E_kin / W_ext are both
-/// below tolerance (as in Anura3D), or `max_steps`.
+/// |F_ext - F_int| and the energy error E_kin, each over its reference
+/// ([`Criterion`]), are both below tolerance, or `max_steps`.
 #[derive(Clone, Debug)]
 pub struct DynamicRelaxation {
     pub explicit: Explicit,
     pub force_tolerance: f64,
     pub energy_tolerance: f64,
     pub max_steps: usize,
+    pub criterion: Criterion,
+    /// Displacement control: the reaction force per metre of settlement of
+    /// the first, reference step (N/m per m), the scale of an increment's force.
+    pub reaction_per_settlement: f64,
 }
 
 impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
     fn equilibrate(
         &mut self,
         s: &mut Solver<M, NODES>,
-        _stage: Stage,
+        stage: Stage,
         stop: &dyn Fn() -> bool,
     ) -> Result<Equilibrium, SolveError> {
         let e = &mut self.explicit;
+        let tight = matches!(
+            stage,
+            Stage::Load {
+                reference: true,
+                ..
+            } | Stage::Settlement {
+                reference: true,
+                ..
+            }
+        );
+        let increment = self.criterion == Criterion::Increment || tight;
+        let (ftol, etol) = if tight {
+            (
+                self.force_tolerance.min(REFERENCE_TOLERANCE),
+                self.energy_tolerance.min(REFERENCE_TOLERANCE),
+            )
+        } else {
+            (self.force_tolerance, self.energy_tolerance)
+        };
+        // the force of the increment; the gravity stage's is the self-weight,
+        // known after the first step's scatter
+        let max_steps = if tight {
+            self.max_steps.saturating_mul(10)
+        } else {
+            self.max_steps
+        };
+        let mut reference = match stage {
+            Stage::Load { from, to, .. } => (to - from).abs() * s.load_per_pressure(),
+            // the force of a settlement increment is the elastic reaction
+            // to it, measured on the first (reference) step
+            Stage::Settlement { from, to, .. } => {
+                e.pending_settlement = to - from;
+                self.reaction_per_settlement * (to - from).abs()
+            }
+            Stage::Gravity => f64::NAN,
+        };
+        let settling = matches!(stage, Stage::Settlement { .. });
+        let w_start = e.w_ext;
         let (mut fe, mut ee) = (f64::INFINITY, f64::INFINITY);
-        for k in 1..=self.max_steps {
+        for k in 1..=max_steps {
             e.step(s)?;
-            fe = ratio(e.residual, e.f_ext_norm);
+            if reference.is_nan() {
+                reference = e.f_ext_norm;
+            }
+            let (force, work) = if settling {
+                // no external force to speak of: the reaction carries the
+                // load, and its work is the increment's (or, on the first
+                // step, the reaction itself)
+                let r = (s.reaction_pressure() * s.loads.width).abs();
+                let f = if reference > 0.0 { reference } else { r };
+                let ds = match stage {
+                    Stage::Settlement { from, to, .. } => (to - from).abs(),
+                    _ => 0.0,
+                };
+                (f, f * ds)
+            } else if increment {
+                (reference, e.w_ext - w_start)
+            } else {
+                (e.f_ext_norm, e.w_ext)
+            };
+            fe = ratio(e.residual, force);
             // No positive work by the loads yet (a body that starts in
             // equilibrium, as from K0, barely moves): nothing to measure the
             // kinetic energy against, and the force criterion decides alone.
-            ee = if e.w_ext > 0.0 {
-                e.e_kin / e.w_ext
-            } else {
-                0.0
-            };
+            ee = if work > 0.0 { e.e_kin / work } else { 0.0 };
             let done = |converged| Equilibrium {
                 converged,
                 iterations: k,
                 force_error: fe,
                 energy_error: ee,
             };
-            if fe < self.force_tolerance && ee < self.energy_tolerance {
+            // a settlement increment enters at the end of the first step:
+            // its out-of-balance force shows from the second on
+            if fe < ftol && ee < etol && !(settling && k < 2) {
+                if let Stage::Settlement {
+                    from,
+                    to,
+                    reference: true,
+                } = stage
+                {
+                    self.reaction_per_settlement =
+                        (s.reaction_pressure() * s.loads.width).abs() / (to - from).abs();
+                }
                 return Ok(done(true));
             }
             if k % 256 == 0 && stop() {
@@ -98,7 +186,7 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
         }
         Ok(Equilibrium {
             converged: false,
-            iterations: self.max_steps,
+            iterations: max_steps,
             force_error: fe,
             energy_error: ee,
         })

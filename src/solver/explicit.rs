@@ -63,6 +63,8 @@ pub struct Explicit {
     pub w_ext: f64,
     /// Seconds per phase, when asked for (`mpm bench`).
     pub timing: Option<PhaseTimes>,
+    /// A settlement increment the next step gives the prescribed nodes, m.
+    pub pending_settlement: f64,
     /// The grid's rebuild count these arrays were last cleared for.
     rebuilds: u64,
 }
@@ -128,6 +130,7 @@ impl Explicit {
             e_kin: 0.0,
             w_ext: 0.0,
             timing: None,
+            pending_settlement: 0.0,
             rebuilds: s.grid.rebuilds,
         }
     }
@@ -422,6 +425,17 @@ impl Explicit {
         });
         self.e_kin = ek;
         self.w_ext += work;
+        if self.pending_settlement != 0.0 {
+            // displacement control: the increment in one step, then held
+            let d = std::mem::take(&mut self.pending_settlement);
+            for &n in &s.loads.prescribed {
+                let n = n as usize;
+                if g.is_active[n] {
+                    g.du[n][1] = -d;
+                    g.u[n][1] -= d;
+                }
+            }
+        }
         if too_fast > 0.0 {
             let v = &self.velocity;
             let n = active

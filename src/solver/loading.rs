@@ -10,16 +10,30 @@ use crate::mesh::Mesh;
 use crate::particles::Particles;
 use serde::Serialize;
 
+/// What the load steps raise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Driven {
+    /// The surface pressure (load control).
+    Pressure,
+    /// The settlement of the prescribed nodes (displacement control).
+    Settlement,
+}
+
 /// The stages to run.
 #[derive(Clone, Debug)]
 pub struct Loading {
     /// Run the self-weight stage first.
     pub gravity: bool,
-    /// Pressure increment per load step, Pa.
+    pub driven: Driven,
+    /// Increment per load step: Pa, or m of settlement.
     pub increment: f64,
+    /// The largest pressure or settlement.
     pub max_pressure: f64,
     /// Stop once the monitored settlement passes this, m.
     pub max_settlement: Option<f64>,
+    /// Solve the first load step tightly: its slope is the reference of
+    /// the tangent collapse.
+    pub tight_reference: bool,
 }
 
 impl Loading {
@@ -128,14 +142,25 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     let mut records: Vec<StepRecord> = Vec::new();
     let first = if l.gravity { 0 } else { 1 };
     for k in first..=l.steps() {
-        let from = s.loads.pressure;
-        s.loads.pressure = k as f64 * l.increment.max(0.0);
-        let stage = if k == 0 {
-            Stage::Gravity
-        } else {
-            Stage::Load {
-                from,
-                to: s.loads.pressure,
+        let level = k as f64 * l.increment.max(0.0);
+        let reference = k == 1 && l.tight_reference;
+        let stage = match (k, l.driven) {
+            (0, _) => Stage::Gravity,
+            (_, Driven::Pressure) => {
+                let from = std::mem::replace(&mut s.loads.pressure, level);
+                Stage::Load {
+                    from,
+                    to: level,
+                    reference,
+                }
+            }
+            (_, Driven::Settlement) => {
+                let from = std::mem::replace(&mut s.loads.settlement, level);
+                Stage::Settlement {
+                    from,
+                    to: level,
+                    reference,
+                }
             }
         };
         let interrupted = || obs.interrupted();
@@ -143,10 +168,17 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             Ok(r) => r,
             Err(e) => return Ok((records, stop_on(e))),
         };
+        // under displacement control the curve is the reaction against the
+        // prescribed settlement
+        let (pressure, settlement) = match l.driven {
+            Driven::Pressure => (s.loads.pressure, s.settlement()),
+            Driven::Settlement if k > 0 => (s.reaction_pressure(), s.loads.settlement),
+            Driven::Settlement => (0.0, 0.0),
+        };
         records.push(StepRecord {
             load_step: k,
-            pressure: s.loads.pressure,
-            settlement: s.settlement(),
+            pressure,
+            settlement,
             converged: r.converged,
             time_steps: r.iterations,
             force_error: r.force_error,
@@ -162,14 +194,14 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             // Settlements count from the end of the self-weight stage.
             (0, true) => driver.reset_stage(s),
             (_, false) => {
-                let pressure = s.loads.pressure;
+                let pressure = records.last().expect("this step").pressure;
                 return Ok((records, StopReason::NotConverged { pressure }));
             }
             _ => {}
         }
         if let Some(limit) = l.max_settlement
             && k > 0
-            && s.settlement() > limit
+            && records.last().expect("this step").settlement > limit
         {
             return Ok((records, StopReason::Settlement { limit }));
         }

@@ -22,11 +22,13 @@ pub mod problem;
 pub mod reorder;
 pub mod state;
 
-pub use driver::{Driver, DynamicRelaxation, Equilibrium, Stage};
+pub use driver::{Criterion, Driver, DynamicRelaxation, Equilibrium, Stage};
 pub use explicit::{Damping, Explicit};
 pub use layout::Layout;
-pub use loading::{Control, Loading, Observer, StepRecord, StopReason, View};
-pub use problem::{Formulation, Gravity, InitialStress, LoadOn, Mode, Problem, SurfaceLoad};
+pub use loading::{Control, Driven, Loading, Observer, StepRecord, StopReason, View};
+pub use problem::{
+    Formulation, Gravity, InitialStress, LoadOn, Mode, PrescribedSettlement, Problem, SurfaceLoad,
+};
 pub use state::{Grid, Solver};
 
 /// Why a run stopped early with an error, with where it happened.

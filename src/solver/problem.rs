@@ -62,6 +62,21 @@ pub struct SurfaceLoad {
     pub name: String,
 }
 
+/// Nodes pushed down by a prescribed settlement (displacement control): a
+/// smooth footing leaves them free sideways, a rough one holds them. They
+/// are grid nodes: in small strain this is FEM's displacement control; in
+/// large deformation the nodes stay where they are while the soil under
+/// them is pushed down through them, so it is meant for settlements small
+/// against the cells.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PrescribedSettlement {
+    pub nodes: Vec<u32>,
+    pub rough: bool,
+    /// The loaded length, m per metre: the reaction over it is the pressure.
+    pub width: f64,
+    pub name: String,
+}
+
 /// Everything a solve needs.
 #[derive(Clone, Debug)]
 pub struct Problem<M: Material> {
@@ -73,6 +88,7 @@ pub struct Problem<M: Material> {
     pub fixed: Vec<[bool; 2]>,
     pub gravity: Option<Gravity>,
     pub load: Option<SurfaceLoad>,
+    pub prescribed: Option<PrescribedSettlement>,
     /// The particle nearest this point is monitored (the settlement).
     pub monitor: [f64; 2],
 }
@@ -88,6 +104,7 @@ impl<M: Material> Problem<M> {
             fixed: vec![[false; 2]; n],
             gravity: None,
             load: None,
+            prescribed: None,
             monitor: [0.0; 2],
         }
     }
@@ -109,6 +126,7 @@ impl<M: Material> Problem<M> {
             fixed: self.fixed,
             gravity: self.gravity,
             load: self.load,
+            prescribed: self.prescribed,
             monitor: self.monitor,
         }
     }

@@ -89,6 +89,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             fixed,
             gravity,
             load,
+            prescribed,
             monitor,
         } = problem;
         let n_nodes = mesh.n_nodes();
@@ -119,6 +120,14 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             for d in 0..2 {
                 if f[d] {
                     grid.free[n][d] = 0.0;
+                }
+            }
+        }
+        if let Some(p) = &prescribed {
+            for &n in &p.nodes {
+                grid.free[n as usize][1] = 0.0;
+                if p.rough {
+                    grid.free[n as usize][0] = 0.0;
                 }
             }
         }
@@ -170,6 +179,10 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
         s.refresh_active();
         if let Some(load) = &load {
             s.setup_load(load)?;
+        }
+        if let Some(p) = prescribed {
+            s.loads.prescribed = p.nodes;
+            s.loads.width = p.width;
         }
         if let Some(g) = gravity
             && g.initial_stress == InitialStress::K0
