@@ -59,28 +59,56 @@ TITLES = {
 }
 
 
-def render(run_dir, out_dir):
-    """Fig. 7 and 8: the last particle frame, coloured by |u| and by eps_p."""
+def render(run_dir, out_dir, title):
+    """Fig. 7 and 8 from a run's particle frames: each particle a filled
+    square of its own area, so that the field reads as continuous, with the
+    footing and the original surface drawn. Fig. 7: the total displacement
+    at the last frame; Fig. 8: the equivalent plastic strain gained over the
+    last frames, near and after the collapse: the mechanism at work, Prandtl's
+    wedge under the footing and the fan beside it."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Rectangle
+    import numpy as np
     import pyvista as pv
-    pv.OFF_SCREEN = True
     reader = pv.get_reader(os.path.join(run_dir, "particles.pvd"))
-    reader.set_active_time_value(reader.time_values[-1])
-    p = reader.read()[0]
-    u = p.point_data["displacement"]
-    p.point_data["|u| (m)"] = (u ** 2).sum(axis=1) ** 0.5
-    q = reader.time_values[-1]
-    for field, name, zoom in (("|u| (m)", "fig7-displacement.png", None), ("eps_p", "fig8-eps_p.png", (0, 3.0, 2.5, 5.5))):
-        pl = pv.Plotter(off_screen=True, window_size=(900, 700))
-        pts = p
-        if zoom:
-            x0, x1, y0, y1 = zoom
-            pts = p.extract_points((p.points[:, 0] >= x0) & (p.points[:, 0] <= x1) & (p.points[:, 1] >= y0) & (p.points[:, 1] <= y1), adjacent_cells=False)
-        pl.add_mesh(pts, scalars=field, render_points_as_spheres=True, point_size=9 if zoom else 6, cmap="viridis",
-                    scalar_bar_args={"title": field, "vertical": True})
-        pl.view_xy()
-        pl.add_text(f"{'total displacement' if not zoom else 'equivalent plastic strain, below the footing'} at q = {q:.0f} kPa", font_size=10)
-        pl.screenshot(os.path.join(out_dir, name))
-        pl.close()
+    times = list(reader.time_values)
+    frames = []
+    for t in (times[max(0, len(times) - 3)], times[-1]):
+        reader.set_active_time_value(t)
+        frames.append(reader.read()[0])
+    before, last = frames
+    x = np.asarray(last.points)[:, :2]
+    side = np.sqrt(np.asarray(last.point_data["volume"]))
+    u = np.asarray(last.point_data["displacement"])
+    fields = [
+        ("fig7-displacement.png", np.sqrt((u ** 2).sum(axis=1)), "total displacement |u| (m)", (0, 5, 0, 6), "viridis"),
+        ("fig8-eps_p.png", np.asarray(last.point_data["eps_p"]) - np.asarray(before.point_data["eps_p"]),
+         f"equivalent plastic strain gained from q = {times[max(0, len(times) - 3)]:.0f} to {times[-1]:.0f} kPa",
+         (0, 3.5, 2.5, 5.6), "magma_r"),
+    ]
+    for name, value, label, (x0, x1, y0, y1), cmap in fields:
+        fig, ax = plt.subplots(figsize=(8, 6.2), dpi=120)
+        keep = (x[:, 0] >= x0 - 0.2) & (x[:, 0] <= x1 + 0.2) & (x[:, 1] >= y0 - 0.2) & (x[:, 1] <= y1 + 0.2)
+        squares = [Rectangle((px - s / 2, py - s / 2), s, s) for (px, py), s in zip(x[keep], side[keep])]
+        pc = PatchCollection(squares, cmap=cmap, linewidths=0)
+        pc.set_array(value[keep])
+        ax.add_collection(pc)
+        ax.plot([0, 5], [5, 5], "k--", lw=0.8, label="original surface")
+        ax.plot([0, 1], [5, 5], color="tab:red", lw=4, solid_capstyle="butt", label="footing (b = 1 m)")
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        fig.colorbar(pc, ax=ax, label=label, shrink=0.8)
+        ax.legend(loc="lower right", fontsize=8)
+        ax.set_title(f"{title}, at q = {times[-1]:.0f} kPa", fontsize=10)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, name))
+        plt.close(fig)
 
 
 def main():
@@ -89,6 +117,8 @@ def main():
     ap.add_argument("--only", nargs="+", choices=list(FIGURES), default=list(FIGURES))
     ap.add_argument("--set", action="append", default=[], help="more overrides for every run, key=value")
     ap.add_argument("--out", default=os.path.join(common.ROOT, "results"))
+    ap.add_argument("--fine", action="store_true",
+                    help="draw Fig. 7 and 8 from a 0.1 m quad run (about 5 minutes more) instead of Fig. 6's 0.5 m one")
     a = ap.parse_args()
     runs_dir = os.path.join(a.out, "runs")
     os.makedirs(runs_dir, exist_ok=True)
@@ -107,10 +137,15 @@ def main():
         common.plot_curves(runs, os.path.join(a.out, f"{fig}.png"), TITLES[fig], xmax=XMAX.get(fig), labels=labels)
         if fig == "fig9":
             common.plot_curves(runs, os.path.join(a.out, "fig10.png"), "Fig. 10: Fig. 9 for settlements of 0 to 0.15 m", xmax=0.15, labels=labels)
-        if fig == "fig6":
+        if fig == "fig6" and not a.fine:
             run = next(r for r in runs if r["name"] == "fig6-quad-0.5")
             if os.path.exists(os.path.join(run["out"], "particles.pvd")):
-                render(run["out"], a.out)
+                render(run["out"], a.out, "regular 0.5 m quads, 4 particles per cell")
+    if a.fine:
+        sets = ["mesh.block.h=0.1", "output.grid=false", "output.every=5", "stop.steps_after_collapse=10",
+                "output.fields=[\"displacement\", \"eps_p\", \"volume\"]"] + a.set
+        r = common.run_all(1, [("fig7-quad-0.1", runs_dir, None, sets)])[0]
+        render(r["out"], a.out, "regular 0.1 m quads, 4 particles per cell")
     print(open(os.path.join(a.out, "paper.csv")).read())
     print("wrote", a.out)
 

@@ -68,7 +68,42 @@ def main():
     runs = [r["_run"] for r in rows if "_run" in r]
     common.plot_curves(runs, os.path.join(a.out, "load_displacement.png"), f"mesh refinement ({a.mode}, {a.ppc} per cell, EVS {'off' if a.no_evs else 'on'})")
     print(open(os.path.join(a.out, "refine.csv")).read())
+    lines = []
+    for cells in a.cells:
+        ok = sorted(((float(r["cell_size"]), float(r["qu_over_c"])) for r in rows
+                     if r["cell_type"] == cells and r.get("qu_over_c")), reverse=True)
+        if len(ok) >= 3:
+            lines.append(f"{cells}: " + richardson(ok[-3:]))
+    if lines:
+        text = "Richardson extrapolation from the three finest meshes:\n" + "\n".join(lines) + "\n"
+        print(text)
+        open(os.path.join(a.out, "richardson.txt"), "w").write(text)
     print("wrote", a.out)
+
+
+def richardson(three):
+    """q_u(h -> 0) and the observed order p from (h, q) on three meshes,
+    coarse to fine: q(h) = q0 + C h^p, solved for p by bisection (the ratios
+    of the sizes need not be equal). Says so when the three are not in the
+    asymptotic range (the differences change sign, or p falls outside 0.2-5)."""
+    (h1, q1), (h2, q2), (h3, q3) = three
+    d12, d23 = q1 - q2, q2 - q3
+    where = f"h = {h1:g}, {h2:g}, {h3:g} m: q_u/c = {q1:.3f}, {q2:.3f}, {q3:.3f}"
+    if d12 == 0 or d23 == 0 or (d12 > 0) != (d23 > 0):
+        return f"{where}: not monotone, no extrapolation"
+    f = lambda p: (h1 ** p - h2 ** p) / (h2 ** p - h3 ** p) - d12 / d23
+    lo, hi = 0.2, 5.0
+    if f(lo) * f(hi) > 0:
+        return f"{where}: the observed order is outside 0.2-5, no extrapolation"
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        if f(lo) * f(mid) <= 0:
+            hi = mid
+        else:
+            lo = mid
+    p = 0.5 * (lo + hi)
+    q0 = q3 - d23 * h3 ** p / (h2 ** p - h3 ** p)
+    return f"{where}: observed order {p:.2f}, q_u/c(h -> 0) = {q0:.3f} ({100 * (q0 / common.PI2 - 1):+.2f}% against pi + 2)"
 
 
 def plot_error(rows, path, a):
