@@ -58,35 +58,30 @@ impl Summary {
         let at = self
             .qu_settlement_m
             .map_or(String::new(), |s| format!(", at a settlement of {s:.4} m"));
-        if self.control == "displacement" {
-            s.push_str(&format!(
-                "ultimate load q_u (plateau, dq/ds < 1/{} of the first step's): {}{at}\n",
-                self.tangent_factor,
-                q(self.qu_tangent_kpa)
-            ));
-            s.push_str(&format!(
-                "reaction at the last converged step:                    {}\n",
-                q(self.qu_convergence_kpa)
-            ));
-            s.push_str(&format!(
-                "settlement of the footing: {:.4} m\n",
-                self.settlement_m
-            ));
+        let (first, second, settled) = if self.control == "displacement" {
+            (
+                format!(
+                    "ultimate load q_u (plateau, dq/ds < 1/{} of the first step's)",
+                    self.tangent_factor
+                ),
+                "reaction at the last converged step".to_string(),
+                "settlement of the footing",
+            )
         } else {
-            s.push_str(&format!(
-                "ultimate load q_u (tangent, ds/dq > {}x initial): {}{at}\n",
-                self.tangent_factor,
-                q(self.qu_tangent_kpa)
-            ));
-            s.push_str(&format!(
-                "ultimate load q_u (last converged step):        {}\n",
-                q(self.qu_convergence_kpa)
-            ));
-            s.push_str(&format!(
-                "settlement at the monitored point: {:.4} m\n",
-                self.settlement_m
-            ));
-        }
+            (
+                format!(
+                    "ultimate load q_u (tangent, ds/dq > {}x initial)",
+                    self.tangent_factor
+                ),
+                "ultimate load q_u (last converged step)".to_string(),
+                "settlement at the monitored point",
+            )
+        };
+        let w = first.len();
+        s.push_str(&format!("{first}: {}{at}\n", q(self.qu_tangent_kpa)));
+        let pad = w.saturating_sub(second.len()) + 1;
+        s.push_str(&format!("{second}:{:pad$}{}\n", "", q(self.qu_convergence_kpa)));
+        s.push_str(&format!("{settled}: {:.4} m\n", self.settlement_m));
         let stop = match &self.stop {
             StopReason::MaxLoad => "the maximum load was reached".to_string(),
             StopReason::NotConverged { pressure } => format!(
