@@ -80,7 +80,11 @@ impl Summary {
         let w = first.len();
         s.push_str(&format!("{first}: {}{at}\n", q(self.qu_tangent_kpa)));
         let pad = w.saturating_sub(second.len()) + 1;
-        s.push_str(&format!("{second}:{:pad$}{}\n", "", q(self.qu_convergence_kpa)));
+        s.push_str(&format!(
+            "{second}:{:pad$}{}\n",
+            "",
+            q(self.qu_convergence_kpa)
+        ));
         s.push_str(&format!("{settled}: {:.4} m\n", self.settlement_m));
         let stop = match &self.stop {
             StopReason::MaxLoad => "the maximum load was reached".to_string(),
