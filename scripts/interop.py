@@ -245,13 +245,21 @@ def paraview(tmp):
     if shutil.which("pvbatch") is None or shutil.which("xvfb-run") is None:
         check(False, "ParaView: pvbatch and xvfb-run are needed (apt-get install paraview python3-paraview xvfb)")
         return
-    r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1600x1200x24", "pvbatch",
-                        os.path.join(ROOT, "scripts", "paraview_check.py"), out, shot],
-                       capture_output=True, text=True)
-    lines = [l for l in r.stdout.splitlines() if "paraview" in l]
+    # Mesa's software GL under Xvfb can abort while it makes a context, now
+    # and then, under load (seen in CI once in several runs, never at a
+    # check): a crash with no failed check is tried again, twice at most
+    for attempt in range(3):
+        r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1600x1200x24", "pvbatch",
+                            os.path.join(ROOT, "scripts", "paraview_check.py"), out, shot],
+                           capture_output=True, text=True)
+        lines = [l for l in r.stdout.splitlines() if "paraview" in l]
+        failed = any(l.startswith("FAIL") for l in lines)
+        if r.returncode == 0 or failed:
+            break
+        print(f"ParaView crashed (exit {r.returncode}) with no failed check; trying again")
     for l in lines:
         print(l)
-    check(r.returncode == 0 and lines and not any(l.startswith("FAIL") for l in lines),
+    check(r.returncode == 0 and lines and not failed,
           f"ParaView checks (exit {r.returncode}): {r.stderr.strip()[-300:] if r.returncode else 'ok'}")
     check(os.path.getsize(shot) > 10000 if os.path.exists(shot) else False, f"ParaView screenshot {shot}")
 

@@ -6,6 +6,7 @@ mod cursor;
 pub mod gmsh;
 mod msh22;
 mod msh41;
+mod overlap;
 pub mod report;
 
 use crate::shape::{Corners, signed_area};
@@ -111,6 +112,10 @@ pub enum MeshError {
         n1: u64,
         n2: u64,
     },
+    #[error(
+        "elements {a} and {b} overlap: element {b} lies across the boundary of element {a}, where no cell should be (cells laid over others)"
+    )]
+    Covered { a: u64, b: u64 },
     #[error("the edge of nodes {n1} and {n2} belongs to elements {a}, {b} and {c}: cells overlap")]
     EdgeOfThree {
         n1: u64,
@@ -234,9 +239,11 @@ impl Mesh {
         }
         let node_cells = build_node_cells(nodes.len(), &cells, &kinds);
         let neighbours = build_neighbours(&cells, &kinds, &node_cells, &cell_tags, &node_tags)?;
-        if let Some(w) = seams(&nodes, &cells, &kinds, &neighbours) {
+        let (seam, on_seam) = seams(&nodes, &cells, &kinds, &neighbours);
+        if let Some(w) = seam {
             warnings.push(w);
         }
+        overlap::find(&nodes, &cells, &kinds, &neighbours, &on_seam, &cell_tags)?;
         let mut used = vec![false; nodes.len()];
         for (c, k) in cells.iter().zip(&kinds) {
             for &n in &c[..k.nodes()] {
@@ -473,13 +480,16 @@ fn build_neighbours(
 /// Boundary edges that lie along another cell's boundary edge without
 /// sharing its nodes: surfaces meshed side by side but never fragmented.
 /// Their grids are not joined, so nothing crosses the seam.
+/// Returns the warning, and per cell and edge whether it is on a seam.
 fn seams(
     nodes: &[[f64; 2]],
     cells: &[[u32; 4]],
     kinds: &[CellKind],
     neighbours: &[[u32; 4]],
-) -> Option<String> {
+) -> (Option<String>, Vec<[bool; 4]>) {
+    let mut on_seam = vec![[false; 4]; cells.len()];
     let mut edges: Vec<(u32, u32)> = Vec::new();
+    let mut owner: Vec<(usize, usize)> = Vec::new();
     let mut longest = 0.0f64;
     for (c, (conn, kind)) in cells.iter().zip(kinds).enumerate() {
         let k = kind.nodes();
@@ -489,11 +499,12 @@ fn seams(
                 let (pa, pb) = (nodes[a as usize], nodes[b as usize]);
                 longest = longest.max((pb[0] - pa[0]).hypot(pb[1] - pa[1]));
                 edges.push((a, b));
+                owner.push((c, e));
             }
         }
     }
     if edges.is_empty() || !(longest > 0.0) {
-        return None;
+        return (None, on_seam);
     }
     // Buckets of the longest edge's size: an edge touches at most four.
     let bucket = |p: [f64; 2]| {
@@ -528,6 +539,8 @@ fn seams(
                     for k in [i, j] {
                         if !flagged[k as usize] {
                             flagged[k as usize] = true;
+                            let (c, e) = owner[k as usize];
+                            on_seam[c][e] = true;
                             count += 1;
                         }
                     }
@@ -540,12 +553,13 @@ fn seams(
             }
         }
     }
-    first.map(|m| {
+    let warning = first.map(|m| {
         format!(
             "{count} cell edges lie along other cells' edges without sharing their nodes (first near ({:.6}, {:.6})): surfaces meshed apart, not fragmented; particles cannot cross that seam and the two sides do not interact. In Gmsh, fragment the surfaces (BooleanFragments) or build them on shared curves",
             m[0], m[1]
         )
-    })
+    });
+    (warning, on_seam)
 }
 
 /// Do boundary edges `e` and `f` (no node in common) lie on one line and
@@ -600,6 +614,62 @@ mod tests {
         // triangle: 2A / longest edge = 1 / sqrt(1.25)
         assert!((m.heights[1] - 1.0 / 1.25f64.sqrt()).abs() < 1e-14);
         assert_eq!(m.heights[0], 1.0);
+    }
+
+    /// Overlaps that share no edge: a triangle floating on a quad, and two
+    /// squares laid partly over each other. Both must be refused, and the
+    /// plain two-cell mesh is still fine.
+    #[test]
+    fn cells_laid_over_others_are_errors() {
+        assert!(Mesh::new(two_cells()).is_ok());
+        let mut r = two_cells();
+        r.nodes.extend([[0.2, 0.2], [0.6, 0.2], [0.3, 0.6]]);
+        r.node_tags.extend([6, 7, 8]);
+        r.cells.push((CellKind::Tri3, 12, [5, 6, 7, NONE]));
+        let e = Mesh::new(r).unwrap_err().to_string();
+        assert!(e.contains("elements 12 and 10 overlap"), "{e}");
+        let r = RawMesh {
+            nodes: vec![
+                [0.0, 0.0],
+                [1.0, 0.0],
+                [1.0, 1.0],
+                [0.0, 1.0],
+                [0.5, 0.5],
+                [1.5, 0.5],
+                [1.5, 1.5],
+                [0.5, 1.5],
+            ],
+            node_tags: (1..=8).collect(),
+            cells: vec![
+                (CellKind::Quad4, 1, [0, 1, 2, 3]),
+                (CellKind::Quad4, 2, [4, 5, 6, 7]),
+            ],
+            ..Default::default()
+        };
+        let e = Mesh::new(r).unwrap_err().to_string();
+        assert!(e.contains("overlap"), "{e}");
+        // side by side, touching along an edge without sharing its nodes:
+        // a seam, warned about, not an overlap
+        let r = RawMesh {
+            nodes: vec![
+                [0.0, 0.0],
+                [1.0, 0.0],
+                [1.0, 1.0],
+                [0.0, 1.0],
+                [1.0, 0.0],
+                [2.0, 0.0],
+                [2.0, 1.0],
+                [1.0, 1.0],
+            ],
+            node_tags: (1..=8).collect(),
+            cells: vec![
+                (CellKind::Quad4, 1, [0, 1, 2, 3]),
+                (CellKind::Quad4, 2, [4, 5, 6, 7]),
+            ],
+            ..Default::default()
+        };
+        let m = Mesh::new(r).unwrap();
+        assert!(m.warnings[0].contains("not fragmented"), "{:?}", m.warnings);
     }
 
     #[test]
