@@ -20,11 +20,14 @@ pub(super) fn find(
     cell_tags: &[u64],
 ) -> Result<(), MeshError> {
     let n = cells.len();
-    // cells bucketed by their bounding boxes on a grid of the largest cell's size
+    // cells bucketed by their centroids on a grid of the largest cell's
+    // size: a cell that holds a point has its centroid in the point's
+    // bucket or one next to it
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
     let mut size = 0.0f64;
-    let bbox_of = |c: usize| {
+    let mut centre = Vec::with_capacity(n);
+    for c in 0..n {
         let k = kinds[c].nodes();
         let mut b = [
             f64::INFINITY,
@@ -32,22 +35,21 @@ pub(super) fn find(
             f64::NEG_INFINITY,
             f64::NEG_INFINITY,
         ];
+        let mut m = [0.0; 2];
         for &v in &cells[c][..k] {
             let p = nodes[v as usize];
-            b[0] = b[0].min(p[0]);
-            b[1] = b[1].min(p[1]);
-            b[2] = b[2].max(p[0]);
-            b[3] = b[3].max(p[1]);
+            b = [
+                b[0].min(p[0]),
+                b[1].min(p[1]),
+                b[2].max(p[0]),
+                b[3].max(p[1]),
+            ];
+            m = [m[0] + p[0] / k as f64, m[1] + p[1] / k as f64];
         }
-        b
-    };
-    let boxes: Vec<[f64; 4]> = (0..n).map(bbox_of).collect();
-    let bbox = |c: usize| boxes[c];
-    for c in 0..n {
-        let b = bbox(c);
         lo = [lo[0].min(b[0]), lo[1].min(b[1])];
         hi = [hi[0].max(b[2]), hi[1].max(b[3])];
         size = size.max(b[2] - b[0]).max(b[3] - b[1]);
+        centre.push(m);
     }
     if !(size > 0.0) {
         return Ok(());
@@ -68,29 +70,24 @@ pub(super) fn find(
         (i, j)
     };
     let mut start = vec![0u32; nx * ny + 1];
-    let each = |c: usize, f: &mut dyn FnMut(usize)| {
-        let b = bbox(c);
-        let (i0, j0) = at(b[0], b[1]);
-        let (i1, j1) = at(b[2], b[3]);
-        for j in j0..=j1 {
-            for i in i0..=i1 {
-                f(j * nx + i);
-            }
-        }
-    };
-    for c in 0..n {
-        each(c, &mut |b| start[b + 1] += 1);
+    let bucket_of: Vec<u32> = centre
+        .iter()
+        .map(|m| {
+            let (i, j) = at(m[0], m[1]);
+            (j * nx + i) as u32
+        })
+        .collect();
+    for &b in &bucket_of {
+        start[b as usize + 1] += 1;
     }
     for b in 0..nx * ny {
         start[b + 1] += start[b];
     }
     let mut fill = start.clone();
-    let mut items = vec![0u32; start[nx * ny] as usize];
-    for c in 0..n {
-        each(c, &mut |b| {
-            items[fill[b] as usize] = c as u32;
-            fill[b] += 1;
-        });
+    let mut items = vec![0u32; n];
+    for (c, &b) in bucket_of.iter().enumerate() {
+        items[fill[b as usize] as usize] = c as u32;
+        fill[b as usize] += 1;
     }
     // strictly inside a convex counter-clockwise cell, by more than `tol`
     let inside = |c: usize, p: [f64; 2], tol: f64| {
@@ -119,14 +116,18 @@ pub(super) fn find(
             for t in [0.25, 0.5, 0.75] {
                 let p = [a[0] + t * ex + d * ey / len, a[1] + t * ey - d * ex / len];
                 let (i, j) = at(p[0], p[1]);
-                let bucket = j * nx + i;
-                for &o in &items[start[bucket] as usize..start[bucket + 1] as usize] {
-                    let o = o as usize;
-                    if o != c && inside(o, p, 1e-2 * d) {
-                        return Err(MeshError::Covered {
-                            a: cell_tags[c],
-                            b: cell_tags[o],
-                        });
+                for bj in j.saturating_sub(1)..=(j + 1).min(ny - 1) {
+                    for bi in i.saturating_sub(1)..=(i + 1).min(nx - 1) {
+                        let bucket = bj * nx + bi;
+                        for &o in &items[start[bucket] as usize..start[bucket + 1] as usize] {
+                            let o = o as usize;
+                            if o != c && inside(o, p, 1e-2 * d) {
+                                return Err(MeshError::Covered {
+                                    a: cell_tags[c],
+                                    b: cell_tags[o],
+                                });
+                            }
+                        }
                     }
                 }
             }
