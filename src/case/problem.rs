@@ -138,15 +138,18 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
         })?;
         fixities.push((nodes, f.x, f.y));
     }
+    let edge_group = |group: &str, place: &str| {
+        mesh.edge_set(group).ok_or_else(|| {
+            bad(
+                place,
+                format!("no 1D group {group:?} in the mesh; {}", known()),
+            )
+        })
+    };
     let load = match &case.load {
         None => None,
         Some(l) => {
-            let set = mesh.edge_set(&l.group).ok_or_else(|| {
-                bad(
-                    "load.group",
-                    format!("no 1D group {:?} in the mesh; {}", l.group, known()),
-                )
-            })?;
+            let set = edge_group(&l.group, "load.group")?;
             Some(SurfaceLoad {
                 edges: set.edges.clone(),
                 on: l.on,
@@ -157,12 +160,7 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
     let prescribed = match &case.displacement {
         None => None,
         Some(d) => {
-            let set = mesh.edge_set(&d.group).ok_or_else(|| {
-                bad(
-                    "displacement.group",
-                    format!("no 1D group {:?} in the mesh; {}", d.group, known()),
-                )
-            })?;
+            let set = edge_group(&d.group, "displacement.group")?;
             let width = set
                 .edges
                 .iter()
@@ -204,6 +202,12 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
     problem.prescribed = prescribed;
     problem.monitor = case.monitor.point;
     let s = &case.solver;
+    // the step and the end of whichever drives the loading
+    let steps = match (&case.load, &case.displacement) {
+        (Some(l), _) => (l.increment, l.max),
+        (None, Some(d)) => (d.increment, d.max),
+        (None, None) => (0.0, 0.0),
+    };
     Ok(Setup {
         problem,
         formulation: Formulation {
@@ -226,16 +230,8 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             } else {
                 Driven::Pressure
             },
-            increment: match (&case.load, &case.displacement) {
-                (Some(l), _) => l.increment,
-                (None, Some(d)) => d.increment,
-                _ => 0.0,
-            },
-            max_pressure: match (&case.load, &case.displacement) {
-                (Some(l), _) => l.max,
-                (None, Some(d)) => d.max,
-                _ => 0.0,
-            },
+            increment: steps.0,
+            max_pressure: steps.1,
             max_settlement: case.stop.max_settlement,
             tight_reference: case.ultimate.tight_reference,
         },
