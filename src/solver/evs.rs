@@ -6,7 +6,7 @@
 
 use super::Layout;
 use super::par::{Shared, for_chunks};
-use crate::mesh::Mesh;
+use crate::mesh::{Csr, Mesh, NONE};
 
 /// Scratch arrays, allocated once. Empty when EVS is off.
 #[derive(Clone, Debug, Default)]
@@ -116,6 +116,129 @@ impl Evs {
     }
 }
 
+/// The linearisation of [`Evs::apply`], for the implicit tangent: the
+/// smoothed volumetric strain increment of active cell k is linear in the
+/// nodal increments, bar_k = sum over m in `ring.row(k)` of h_km . du_m.
+/// The ring of a cell is every node of the active cells sharing a node
+/// with it (Eq. 17-18 average over them).
+#[derive(Clone, Debug, Default)]
+pub struct EvsLinear {
+    /// Per active cell, its ring, sorted (it holds the cell's own nodes).
+    pub ring: Csr,
+    /// h_km, aligned with `ring.items`.
+    pub h: Vec<[f64; 2]>,
+    /// Per active cell, g_ka = sum_p V_p grad N_pa / sum_p V_p over its
+    /// padded nodes: its volumetric strain is sum_a g_ka . du_a.
+    pub cell_grad: Vec<[[f64; 2]; 4]>,
+}
+
+impl EvsLinear {
+    /// The rings of the active cells.
+    pub fn rings(mesh: &Mesh, layout: &Layout) -> Csr {
+        let mut ring = Csr::default();
+        ring.offsets.push(0);
+        let mut row: Vec<u32> = Vec::new();
+        for &c in &layout.cells {
+            row.clear();
+            for &n in cell_nodes_of(mesh, c as usize) {
+                for &d in mesh.node_cells.row(n as usize) {
+                    if layout.slot[d as usize] != NONE {
+                        row.extend_from_slice(cell_nodes_of(mesh, d as usize));
+                    }
+                }
+            }
+            row.sort_unstable();
+            row.dedup();
+            ring.items.extend_from_slice(&row);
+            ring.offsets.push(ring.items.len() as u32);
+        }
+        ring
+    }
+
+    /// h for the particles where they are now: `grad` and `cell_nodes` as
+    /// in the shape cache, `volume` per particle.
+    pub fn update(
+        &mut self,
+        mesh: &Mesh,
+        layout: &Layout,
+        grad: &[[[f64; 2]; 4]],
+        cell_nodes: &[[u32; 4]],
+        volume: &[f64],
+    ) {
+        let cells = &layout.cells;
+        self.cell_grad.resize(cells.len(), [[0.0; 2]; 4]);
+        self.h.resize(self.ring.items.len(), [0.0; 2]);
+        {
+            let g = Shared::new(&mut self.cell_grad);
+            layout.for_all_blocks(|slots| {
+                for k in slots {
+                    let (mut sum, mut v) = ([[0.0; 2]; 4], 0.0);
+                    for &i in layout.particles.row(k) {
+                        let i = i as usize;
+                        for a in 0..4 {
+                            sum[a][0] += volume[i] * grad[i][a][0];
+                            sum[a][1] += volume[i] * grad[i][a][1];
+                        }
+                        v += volume[i];
+                    }
+                    for s in &mut sum {
+                        s[0] /= v;
+                        s[1] /= v;
+                    }
+                    // SAFETY: each slot is in one block.
+                    unsafe { *g.get(k) = sum };
+                }
+            });
+        }
+        let (ring, cell_grad) = (&self.ring, &self.cell_grad);
+        let h = Shared::new(&mut self.h);
+        layout.for_all_blocks(|slots| {
+            for k in slots {
+                let row = ring.row(k);
+                let start = ring.offsets[k] as usize;
+                for j in 0..row.len() {
+                    // SAFETY: slot k's range of h is its own.
+                    unsafe { *h.get(start + j) = [0.0; 2] };
+                }
+                let own = cell_nodes_of(mesh, cells[k] as usize);
+                let per_node = 1.0 / own.len() as f64;
+                for &n in own {
+                    // Eq. 17: the node's weights, the areas of its active cells
+                    let around = || {
+                        mesh.node_cells
+                            .row(n as usize)
+                            .iter()
+                            .filter(|&&d| layout.slot[d as usize] != NONE)
+                    };
+                    let w: f64 = around().map(|&d| mesh.areas[d as usize]).sum();
+                    for &d in around() {
+                        let s = per_node * mesh.areas[d as usize] / w;
+                        let gd = &cell_grad[layout.slot[d as usize] as usize];
+                        let nodes = &cell_nodes[d as usize];
+                        for (a, &m) in nodes
+                            .iter()
+                            .enumerate()
+                            .take(cell_nodes_of(mesh, d as usize).len())
+                        {
+                            let j = row
+                                .binary_search(&m)
+                                .expect("a neighbour's node is in the ring");
+                            // SAFETY: as above.
+                            let hj = unsafe { h.get(start + j) };
+                            hj[0] += s * gd[a][0];
+                            hj[1] += s * gd[a][1];
+                        }
+                    }
+                }
+            }
+        });
+    }
+}
+
+fn cell_nodes_of(mesh: &Mesh, c: usize) -> &[u32] {
+    &mesh.cells[c][..mesh.kinds[c].nodes()]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -184,5 +307,94 @@ mod tests {
         // an interior cell's neighbours cancel: far smaller than 1e-3
         let c = 2 * 5 + 2;
         assert!((de[c][0] + de[c][1]).abs() < 0.3e-3, "{:?}", de[c]);
+    }
+
+    #[test]
+    fn the_linearisation_gives_what_apply_does() {
+        use crate::solver::locate;
+        for cells in [CellKind::Quad4, CellKind::Tri3] {
+            let mesh = Block {
+                cells,
+                h: 1.0,
+                ..Default::default()
+            }
+            .mesh()
+            .unwrap();
+            // two particles in most cells, at uneven places; some cells empty
+            let mut cell = Vec::new();
+            let mut xi = Vec::new();
+            for c in 0..mesh.n_cells() as u32 {
+                if c % 7 == 3 {
+                    continue;
+                }
+                for j in 0..2 {
+                    cell.push(c);
+                    let t = 0.1 + 0.3 * j as f64 + 0.01 * (c % 5) as f64;
+                    xi.push(if cells == CellKind::Tri3 {
+                        [t, 0.5 * t]
+                    } else {
+                        [2.0 * t - 1.0, 0.3 - t]
+                    });
+                }
+            }
+            let n_p = cell.len();
+            let volume: Vec<f64> = (0..n_p).map(|i| 0.2 + 0.01 * (i % 4) as f64).collect();
+            let cell_nodes: Vec<[u32; 4]> = (0..mesh.n_cells())
+                .map(|c| locate::padded_nodes(&mesh, c))
+                .collect();
+            let grad: Vec<[[f64; 2]; 4]> = (0..n_p)
+                .map(|i| locate::shape_at(&mesh, cell[i] as usize, xi[i]).1)
+                .collect();
+            let du: Vec<[f64; 2]> = (0..mesh.n_nodes())
+                .map(|n| {
+                    [
+                        1e-3 * ((n * 7 % 11) as f64 - 5.0),
+                        1e-3 * ((n * 3 % 7) as f64 - 3.0),
+                    ]
+                })
+                .collect();
+            let b_du = |i: usize| {
+                let mut d = [0.0; 3];
+                for a in 0..4 {
+                    let u = du[cell_nodes[cell[i] as usize][a] as usize];
+                    d[0] += grad[i][a][0] * u[0];
+                    d[1] += grad[i][a][1] * u[1];
+                    d[2] += grad[i][a][1] * u[0] + grad[i][a][0] * u[1];
+                }
+                d
+            };
+            let mut de: Vec<[f64; 3]> = (0..n_p).map(b_du).collect();
+            let layout = Layout::new(&mesh, &cell);
+            let active: Vec<u32> = (0..mesh.n_nodes() as u32).collect();
+            let mut e = Evs::new(mesh.n_cells(), mesh.n_nodes());
+            e.apply(&mesh, &layout, &active, &volume, &mut de);
+            let mut lin = EvsLinear {
+                ring: EvsLinear::rings(&mesh, &layout),
+                ..Default::default()
+            };
+            lin.update(&mesh, &layout, &grad, &cell_nodes, &volume);
+            for k in 0..layout.cells.len() {
+                let bar: f64 = lin
+                    .ring
+                    .row(k)
+                    .iter()
+                    .zip(&lin.h[lin.ring.offsets[k] as usize..])
+                    .map(|(&m, h)| h[0] * du[m as usize][0] + h[1] * du[m as usize][1])
+                    .sum();
+                for &i in layout.particles.row(k) {
+                    let i = i as usize;
+                    let d = b_du(i);
+                    let corr = 0.5 * (d[0] + d[1] - bar);
+                    let want = [d[0] - corr, d[1] - corr, d[2]];
+                    for j in 0..3 {
+                        assert!(
+                            (de[i][j] - want[j]).abs() < 1e-15,
+                            "{cells:?} {i}: {:?} vs {want:?}",
+                            de[i]
+                        );
+                    }
+                }
+            }
+        }
     }
 }

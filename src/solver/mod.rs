@@ -20,6 +20,7 @@ pub mod locate;
 pub mod par;
 pub mod problem;
 pub mod reorder;
+pub mod sparse;
 pub mod state;
 
 pub use driver::{Criterion, Driver, DynamicRelaxation, Equilibrium, Stage};

@@ -1,0 +1,253 @@
+//! The implicit solver's linear algebra: the tangent's sparsity on the free
+//! degrees of freedom of the active nodes, kept while the active cells stay
+//! the same, and its LU factorisation by faer: the fill-reducing ordering
+//! and symbolic analysis once per pattern, the numeric factorisation per
+//! Newton iteration into storage kept between iterations.
+//!
+//! LU, not Cholesky: with enhanced volumetric strain the internal force
+//! takes the standard B while the strains take the smoothed B-bar, as the
+//! explicit step does, so the tangent is not symmetric.
+
+use crate::mesh::{Csr, NONE};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::sparse::linalg::lu::{LuSymbolicParams, NumericLu, SymbolicLu, factorize_symbolic_lu};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par};
+
+/// Where each cell's tangent goes: the equations of the free dofs and the
+/// compressed-column structure, with, per active cell, the value index of
+/// each (cell node a, ring node m, direction of a, direction of m).
+#[derive(Clone, Debug, Default)]
+pub struct Pattern {
+    /// The active cells this pattern was built for.
+    pub cells: Vec<u32>,
+    /// `eq[2 n + d]`: the equation of node n in direction d, or NONE.
+    pub eq: Vec<u32>,
+    pub n_eq: usize,
+    pub col_ptr: Vec<usize>,
+    pub row_idx: Vec<usize>,
+    /// Per active cell k, `4 NODES len(ring k)` value indices from
+    /// `offsets[k]`, ordered (a, m, da, dm); NONE where a dof is not free.
+    pub offsets: Vec<usize>,
+    pub pos: Vec<u32>,
+}
+
+impl Pattern {
+    /// The pattern of cells `cells` (ascending) whose padded nodes are
+    /// `cell_nodes[cells[k]]` and whose columns reach `ring.row(k)` (sorted,
+    /// holding the cell's own nodes), over the dofs that `free` leaves free.
+    pub fn build<const NODES: usize>(
+        cells: &[u32],
+        cell_nodes: &[[u32; 4]],
+        ring: &Csr,
+        free: &[[f64; 2]],
+        active: &[u32],
+    ) -> Self {
+        let mut eq = vec![NONE; 2 * free.len()];
+        let mut n_eq = 0usize;
+        for &n in active {
+            for d in 0..2 {
+                if free[n as usize][d] != 0.0 {
+                    eq[2 * n as usize + d] = n_eq as u32;
+                    n_eq += 1;
+                }
+            }
+        }
+        // (column, row) of every entry, sorted and deduplicated
+        let mut entries: Vec<(u32, u32)> = Vec::new();
+        for (k, &c) in cells.iter().enumerate() {
+            for &a in &cell_nodes[c as usize][..NODES] {
+                for &m in ring.row(k) {
+                    for da in 0..2 {
+                        for dm in 0..2 {
+                            let (r, col) = (eq[2 * a as usize + da], eq[2 * m as usize + dm]);
+                            if r != NONE && col != NONE {
+                                entries.push((col, r));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        entries.sort_unstable();
+        entries.dedup();
+        let mut col_ptr = vec![0usize; n_eq + 1];
+        for &(col, _) in &entries {
+            col_ptr[col as usize + 1] += 1;
+        }
+        for j in 0..n_eq {
+            col_ptr[j + 1] += col_ptr[j];
+        }
+        let row_idx: Vec<usize> = entries.iter().map(|&(_, r)| r as usize).collect();
+        let mut offsets = Vec::with_capacity(cells.len() + 1);
+        let mut pos = Vec::new();
+        for (k, &c) in cells.iter().enumerate() {
+            offsets.push(pos.len());
+            for &a in &cell_nodes[c as usize][..NODES] {
+                for &m in ring.row(k) {
+                    for da in 0..2 {
+                        for dm in 0..2 {
+                            let (r, col) = (eq[2 * a as usize + da], eq[2 * m as usize + dm]);
+                            pos.push(if r != NONE && col != NONE {
+                                let rows =
+                                    &row_idx[col_ptr[col as usize]..col_ptr[col as usize + 1]];
+                                let at =
+                                    rows.binary_search(&(r as usize)).expect("entry in pattern");
+                                (col_ptr[col as usize] + at) as u32
+                            } else {
+                                NONE
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        offsets.push(pos.len());
+        Pattern {
+            cells: cells.to_vec(),
+            eq,
+            n_eq,
+            col_ptr,
+            row_idx,
+            offsets,
+            pos,
+        }
+    }
+
+    pub fn nnz(&self) -> usize {
+        self.row_idx.len()
+    }
+
+    fn symbolic(&self) -> SymbolicSparseColMatRef<'_, usize> {
+        SymbolicSparseColMatRef::new_checked(
+            self.n_eq,
+            self.n_eq,
+            &self.col_ptr,
+            None,
+            &self.row_idx,
+        )
+    }
+}
+
+/// Why a linear solve failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("the tangent stiffness is singular ({0})")]
+pub struct Singular(pub String);
+
+/// faer's sparse LU of matrices of one pattern, its workspace allocated once.
+pub struct Lu {
+    symbolic: SymbolicLu<usize>,
+    numeric: NumericLu<usize, f64>,
+    work: MemBuffer,
+    factored: bool,
+}
+
+impl Lu {
+    /// The ordering and symbolic factorisation of `p`'s structure.
+    pub fn new(p: &Pattern) -> Result<Self, Singular> {
+        let symbolic = factorize_symbolic_lu(p.symbolic(), LuSymbolicParams::default())
+            .map_err(|e| Singular(format!("{e:?}")))?;
+        let req = StackReq::or(
+            symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        );
+        Ok(Lu {
+            symbolic,
+            numeric: NumericLu::new(),
+            work: MemBuffer::new(req),
+            factored: false,
+        })
+    }
+
+    /// Factor the matrix of pattern `p` with `values`. Sequential, so that
+    /// the factors are the same bits on any thread count.
+    pub fn factor(&mut self, p: &Pattern, values: &[f64]) -> Result<(), Singular> {
+        let a = SparseColMatRef::new(p.symbolic(), values);
+        self.factored = false;
+        self.symbolic
+            .factorize_numeric_lu(
+                &mut self.numeric,
+                a,
+                Par::Seq,
+                MemStack::new(&mut self.work),
+                Default::default(),
+            )
+            .map_err(|e| Singular(format!("{e:?}")))?;
+        self.factored = true;
+        Ok(())
+    }
+
+    /// Overwrite `rhs` with the solution of A x = rhs, A the last factored.
+    pub fn solve(&mut self, rhs: &mut [f64]) {
+        assert!(self.factored, "solve after a successful factor");
+        let n = rhs.len();
+        let lu = faer::sparse::linalg::lu::LuRef::new_unchecked(&self.symbolic, &self.numeric);
+        lu.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(rhs, n, 1),
+            Par::Seq,
+            MemStack::new(&mut self.work),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 1D chain of two-node "cells": the pattern is tridiagonal, and the
+    /// LU solve matches the tridiagonal (Thomas) solve.
+    #[test]
+    fn a_chain_assembles_and_solves_as_a_tridiagonal_system() {
+        let n_nodes = 6;
+        let cells: Vec<u32> = (0..5).collect();
+        // "cells" of two nodes, padded to four by repeating the first
+        let cell_nodes: Vec<[u32; 4]> = (0..5).map(|c| [c, c + 1, c, c]).collect();
+        let mut ring = Csr::default();
+        ring.offsets.push(0);
+        for c in 0..5u32 {
+            ring.items.extend([c, c + 1]);
+            ring.offsets.push(ring.items.len() as u32);
+        }
+        // node 0 fixed; only x free elsewhere
+        let mut free = vec![[1.0, 0.0]; n_nodes];
+        free[0] = [0.0, 0.0];
+        let active: Vec<u32> = (0..n_nodes as u32).collect();
+        let p = Pattern::build::<2>(&cells, &cell_nodes, &ring, &free, &active);
+        assert_eq!(p.n_eq, 5);
+        assert_eq!(p.nnz(), 5 + 2 * 4);
+        // springs of stiffness 1 + c, non-symmetric coupling to test LU
+        let mut values = vec![0.0; p.nnz()];
+        for k in 0..5 {
+            let ke = [
+                [1.0 + k as f64, -(1.0 + k as f64)],
+                [-(1.0 + k as f64) * 0.5, 1.0 + k as f64],
+            ];
+            let base = p.offsets[k];
+            let ring_len = 2;
+            for a in 0..2 {
+                for m in 0..2 {
+                    let at = p.pos[base + ((a * ring_len + m) * 2) * 2];
+                    if at != NONE {
+                        values[at as usize] += ke[a][m];
+                    }
+                }
+            }
+        }
+        let mut lu = Lu::new(&p).unwrap();
+        lu.factor(&p, &values).unwrap();
+        let b: Vec<f64> = (0..5).map(|i| 1.0 + i as f64).collect();
+        let mut x = b.clone();
+        lu.solve(&mut x);
+        // A x = b, A from the values
+        let mut ax = vec![0.0; 5];
+        for j in 0..5 {
+            for q in p.col_ptr[j]..p.col_ptr[j + 1] {
+                ax[p.row_idx[q]] += values[q] * x[j];
+            }
+        }
+        for i in 0..5 {
+            assert!((ax[i] - b[i]).abs() < 1e-12, "{ax:?} vs {b:?}");
+        }
+    }
+}
