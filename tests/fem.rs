@@ -1,26 +1,35 @@
-//! The explicit solver against an independent linear FEM solve of the same
+//! Both solvers against an independent linear FEM solve of the same
 //! problem, for each cell size the hot loops are compiled for: 3-node
 //! triangles with one particle at each centroid, and 4-node quads with
 //! particles at the 2 x 2 Gauss points. In small strain, with no EVS, the
 //! particles are the quadrature points of FEM, so dynamic relaxation must
-//! end at FEM's nodal displacements, to its tolerance.
+//! end at FEM's nodal displacements, to its tolerance, and Newton's method
+//! at them to rounding, on a block and on Gmsh's meshes.
 
 use mpm::case::Case;
 use mpm::material::{Elastic, Material};
-use mpm::solver::{Driver, Solver, Stage};
+use mpm::solver::{Driver, Newton, NewtonSettings, Solver, Stage};
 mod common;
 
 /// A 4 x 2 m block under self-weight and a pressure on the footing, fixed at
 /// the bottom, rollers on the sides.
 fn case(cells: &str, per_cell: usize, placement: &str) -> Case {
-    let text = format!(
-        r#"
-[mesh.block]
+    let mesh = format!(
+        r#"[mesh.block]
 width = 4.0
 height = 2.0
 h = 0.25
 cells = "{cells}"
-footing = 1.0
+footing = 1.0"#
+    );
+    case_on(&mesh, per_cell, placement)
+}
+
+/// The same problem on the mesh `mesh` (a `[mesh]` table).
+fn case_on(mesh: &str, per_cell: usize, placement: &str) -> Case {
+    let text = format!(
+        r#"
+{mesh}
 [particles]
 per_cell = {per_cell}
 placement = "{placement}"
@@ -76,16 +85,9 @@ fn cholesky_solve(mut k: Vec<Vec<f64>>, mut f: Vec<f64>) -> Vec<f64> {
     f
 }
 
-fn against_fem<const NODES: usize>(cells: &str, per_cell: usize, placement: &str) {
-    let case = case(cells, per_cell, placement);
-    let (mut s, mut dr): (Solver<Elastic, NODES>, _) = common::solver(&case);
-    dr.force_tolerance = 1e-11;
-    dr.energy_tolerance = 1e-20;
-    dr.max_steps = 2_000_000;
-    s.loads.pressure = 50e3;
-    let r = dr.equilibrate(&mut s, Stage::Gravity, &|| false).unwrap();
-    assert!(r.converged, "no equilibrium in {} steps", r.iterations);
-
+/// FEM's nodal displacements for the solver's quadrature points (its
+/// particles) and its external forces: the free dofs and their values.
+pub fn fem_solve<M: Material, const NODES: usize>(s: &Solver<M, NODES>) -> (Vec<usize>, Vec<f64>) {
     // FEM: K = sum V_p B_p^T D B_p over the quadrature points, f = the same
     // nodal forces the solver applies (m_i g, the consistent pressure load)
     let n = s.mesh.n_nodes();
@@ -131,27 +133,44 @@ fn against_fem<const NODES: usize>(cells: &str, per_cell: usize, placement: &str
     let ff: Vec<f64> = free.iter().map(|&q| s.grid.f_ext[q / 2][q % 2]).collect();
     assert!(ff.iter().any(|&f| f != 0.0));
     let u = cholesky_solve(kf, ff);
+    (free, u)
+}
+
+/// The largest difference of the solver's nodal displacements from FEM's,
+/// over the largest displacement; the fixed dofs must not have moved.
+pub fn against_fem_solve<M: Material, const NODES: usize>(s: &Solver<M, NODES>) -> f64 {
+    let (free, u) = fem_solve(s);
     let scale = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let mut worst = 0.0f64;
     for (idx, &q) in free.iter().enumerate() {
         let mpm = s.grid.u[q / 2][q % 2];
         worst = worst.max((mpm - u[idx]).abs());
     }
-    assert!(
-        worst < 1e-10 * scale,
-        "{cells}: nodal displacements differ from FEM by {worst:e} of {scale:e}"
-    );
-    // the fixed dofs did not move
-    for q in 0..2 * n {
+    for q in 0..2 * s.mesh.n_nodes() {
         if s.grid.free[q / 2][q % 2] == 0.0 {
             assert_eq!(s.grid.u[q / 2][q % 2], 0.0);
         }
     }
+    worst / scale
+}
+
+fn against_fem<const NODES: usize>(cells: &str, per_cell: usize, placement: &str) {
+    let case = case(cells, per_cell, placement);
+    let (mut s, mut dr): (Solver<Elastic, NODES>, _) = common::solver(&case);
+    dr.force_tolerance = 1e-11;
+    dr.energy_tolerance = 1e-20;
+    dr.max_steps = 2_000_000;
+    s.loads.pressure = 50e3;
+    let r = dr.equilibrate(&mut s, Stage::Gravity, &|| false).unwrap();
+    assert!(r.converged, "no equilibrium in {} steps", r.iterations);
+    let error = against_fem_solve(&s);
+    assert!(
+        error < 1e-10,
+        "{cells}: nodal displacements differ from FEM by {error:e} of the largest"
+    );
     eprintln!(
-        "{cells}: {} dofs, {} steps, |u_mpm - u_fem| / |u| = {:.1e}",
-        free.len(),
-        r.iterations,
-        worst / scale
+        "{cells}: {} steps, |u_mpm - u_fem| / |u| = {error:.1e}",
+        r.iterations
     );
 }
 
@@ -163,4 +182,51 @@ fn triangles_with_one_particle_at_the_centroid_are_linear_fem() {
 #[test]
 fn quads_with_particles_at_the_gauss_points_are_linear_fem() {
     against_fem::<4>("quad", 4, "gauss");
+}
+
+/// Newton's method from rest, one stage: the self-weight and the pressure.
+fn newton_against_fem<const NODES: usize>(case: &Case, what: &str) {
+    let (mut s, _): (Solver<Elastic, NODES>, _) = common::solver(case);
+    let mut newton = Newton::new(&s, NewtonSettings::default());
+    s.loads.pressure = 50e3;
+    let r = newton
+        .equilibrate(&mut s, Stage::Gravity, &|| false)
+        .unwrap();
+    assert!(
+        r.converged,
+        "{what}: Newton did not converge: {:?}",
+        newton.residuals
+    );
+    // linear: one correction, and a second finds nothing left to correct
+    assert!(
+        r.iterations <= 2,
+        "{what}: {} iterations for a linear problem",
+        r.iterations
+    );
+    let error = against_fem_solve(&s);
+    assert!(
+        error < 1e-10,
+        "{what}: nodal displacements differ from FEM by {error:e} of the largest"
+    );
+    eprintln!(
+        "{what}: {} iterations, |u_mpm - u_fem| / |u| = {error:.1e}",
+        r.iterations
+    );
+}
+
+#[test]
+fn newton_is_linear_fem_on_gmsh_triangles_and_quads() {
+    let mesh = |name: &str| {
+        let f = common::root().join("meshes").join(name);
+        format!("[mesh]\nfile = {:?}", f.to_str().unwrap())
+    };
+    newton_against_fem::<3>(
+        &case_on(&mesh("footing-tri-0.5.msh"), 1, "uniform"),
+        "Gmsh triangles",
+    );
+    newton_against_fem::<4>(
+        &case_on(&mesh("footing-quad-0.5.msh"), 4, "gauss"),
+        "Gmsh quads",
+    );
+    newton_against_fem::<3>(&case("tri", 1, "uniform"), "block triangles");
 }

@@ -1,6 +1,6 @@
 //! Drivers bring the solver to equilibrium under the loads a stage set:
-//! dynamic relaxation with explicit time steps here; a Newton solver would
-//! be another [`Driver`].
+//! dynamic relaxation with explicit time steps here, Newton's method in
+//! [`super::implicit`].
 
 use super::explicit::Explicit;
 use super::{SolveError, Solver};
@@ -56,6 +56,18 @@ pub trait Driver<M: Material, const NODES: usize> {
     /// The time step, where there is one.
     fn time_step(&self) -> Option<f64> {
         None
+    }
+
+    /// Whether a stage that did not converge left the solver as it was
+    /// before it, so that it can be tried again in smaller steps.
+    fn restores(&self) -> bool {
+        false
+    }
+
+    /// The relative residual after each iteration of the last stage, where
+    /// the driver iterates.
+    fn residuals(&self) -> &[f64] {
+        &[]
     }
 }
 

@@ -4,6 +4,7 @@
 //!   [`kinematics`] the update from nodal displacements to the particles;
 //! - [`explicit`]: the explicit time step (Eq. 10-16);
 //! - [`driver`]: bringing a stage to equilibrium (dynamic relaxation);
+//! - [`implicit`]: Newton's method on the grid instead, over [`sparse`];
 //! - [`loading`]: quasi-static load stepping, reported to an observer;
 //! - [`evs`], [`layout`], [`locate`], [`reorder`], [`par`]: enhanced
 //!   volumetric strain, the active cells and scatter blocks, cell search,
@@ -13,6 +14,7 @@ pub mod boundary;
 pub mod driver;
 pub mod evs;
 pub mod explicit;
+pub mod implicit;
 pub mod kinematics;
 pub mod layout;
 pub mod loading;
@@ -25,6 +27,7 @@ pub mod state;
 
 pub use driver::{Criterion, Driver, DynamicRelaxation, Equilibrium, Stage};
 pub use explicit::{Damping, Explicit};
+pub use implicit::{Newton, NewtonSettings};
 pub use layout::Layout;
 pub use loading::{Control, Driven, Loading, Observer, StepRecord, StopReason, View};
 pub use problem::{

@@ -30,6 +30,8 @@ pub struct Pattern {
     /// `offsets[k]`, ordered (a, m, da, dm); NONE where a dof is not free.
     pub offsets: Vec<usize>,
     pub pos: Vec<u32>,
+    /// Per active cell, the index in its ring of each of its padded nodes.
+    pub own: Vec<[u32; 4]>,
 }
 
 impl Pattern {
@@ -103,7 +105,16 @@ impl Pattern {
             }
         }
         offsets.push(pos.len());
+        let own = cells
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| {
+                cell_nodes[c as usize]
+                    .map(|n| ring.row(k).binary_search(&n).map_or(NONE, |j| j as u32))
+            })
+            .collect();
         Pattern {
+            own,
             cells: cells.to_vec(),
             eq,
             n_eq,

@@ -70,3 +70,8 @@ pub fn elastic_footing_settlement(nu: f64, evs: bool, ftol: f64) -> f64 {
     assert!(s.settlement_m.is_finite() && s.settlement_m > 0.0);
     s.settlement_m
 }
+
+/// The project's root, where `cases/` and `meshes/` are.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}

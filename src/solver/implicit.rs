@@ -1,0 +1,604 @@
+//! Implicit quasi-static MPM, as AMPLE does it (Coombs & Augarde 2020):
+//! each stage is an updated-Lagrangian Newton-Raphson on the free degrees of
+//! freedom of the active grid, from the particles' state at the stage start;
+//! once it converges the particles move and the grid is reset.
+//!
+//! ```text
+//! R(du) = F_ext - F_int(du),   F_int = sum_p B_p^T sigma_p(Bbar_p du) V_p
+//! K     = dF_int / du          = sum_p B_p^T D_p Bbar_p V_p
+//! K delta = R,   du += eta delta   (eta from a line search)
+//! ```
+//!
+//! until |R| <= tolerance times the force of what the stage changed. D_p is
+//! the material's consistent tangent; Bbar_p is B_p with the enhanced
+//! volumetric strain ([`super::evs::EvsLinear`]), so the discrete equations
+//! are the explicit step's and both schemes converge to one answer.
+
+use super::driver::{Driver, Equilibrium, Stage};
+use super::evs::EvsLinear;
+use super::par::{CHUNK, Shared, for_chunks, min_chunks, sum_chunks};
+use super::problem::Mode;
+use super::sparse::{Lu, Pattern};
+use super::{SolveError, Solver};
+use crate::material::{Material, Strain, Stress, Tangent};
+use crate::mesh::{Csr, NONE};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Newton's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NewtonSettings {
+    /// |R| over the stage's force at which a stage has converged.
+    pub tolerance: f64,
+    /// Iterations before a stage counts as not converged.
+    pub max_iterations: usize,
+    pub line_search: bool,
+}
+
+impl Default for NewtonSettings {
+    fn default() -> Self {
+        NewtonSettings {
+            tolerance: 1e-8,
+            max_iterations: 25,
+            line_search: true,
+        }
+    }
+}
+
+/// Seconds spent in each part of the Newton iterations, when timing is on.
+#[derive(Clone, Debug, Default)]
+pub struct NewtonTimes {
+    /// Strains, EVS, the stress update with its tangent, internal force.
+    pub stress: f64,
+    pub assembly: f64,
+    pub factor: f64,
+    pub solve: f64,
+    /// Patterns and symbolic analyses, mass and loads, moving the particles.
+    pub other: f64,
+}
+
+/// The Newton driver and its arrays, allocated once per pattern.
+pub struct Newton<M: Material> {
+    pub settings: NewtonSettings,
+    /// The particles' stress, strain and material state at the stage start.
+    stress0: Vec<Stress>,
+    strain0: Vec<Strain>,
+    state0: Vec<M::State>,
+    /// Per particle, the consistent tangent of its last update.
+    tangent: Vec<Tangent>,
+    /// The increment before the line search's step, per node.
+    base: Vec<[f64; 2]>,
+    /// Per equation: the residual, then the Newton correction.
+    delta: Vec<f64>,
+    residual: Vec<f64>,
+    values: Vec<f64>,
+    pattern: Pattern,
+    lu: Option<Lu>,
+    evs: EvsLinear,
+    /// The relative residual after each iteration of the last stage
+    /// (the first before any).
+    pub residuals: Vec<f64>,
+    pub timing: Option<NewtonTimes>,
+}
+
+impl<M: Material> Newton<M> {
+    pub fn new<const NODES: usize>(s: &Solver<M, NODES>, settings: NewtonSettings) -> Self {
+        let n_p = s.particles.len();
+        let n = s.mesh.n_nodes();
+        Newton {
+            settings,
+            stress0: vec![[0.0; 4]; n_p],
+            strain0: vec![[0.0; 3]; n_p],
+            state0: vec![M::State::default(); n_p],
+            tangent: vec![[[0.0; 3]; 3]; n_p],
+            base: vec![[0.0; 2]; n],
+            delta: Vec::with_capacity(2 * n),
+            residual: Vec::with_capacity(2 * n),
+            values: Vec::new(),
+            pattern: Pattern::default(),
+            lu: None,
+            evs: EvsLinear::default(),
+            residuals: Vec::with_capacity(settings.max_iterations + 1),
+            timing: None,
+        }
+    }
+
+    fn lap(&mut self, clock: &mut Option<Instant>, slot: fn(&mut NewtonTimes) -> &mut f64) {
+        if let (Some(c), Some(t)) = (clock.as_mut(), self.timing.as_mut()) {
+            let now = Instant::now();
+            *slot(t) += (now - *c).as_secs_f64();
+            *c = now;
+        }
+    }
+
+    /// A new pattern and symbolic factorisation when the active cells changed.
+    fn refresh_pattern<const NODES: usize>(&mut self, s: &Solver<M, NODES>) {
+        if self.lu.is_some() && self.pattern.cells == s.layout.cells {
+            return;
+        }
+        let ring = if s.formulation.evs {
+            EvsLinear::rings(&s.mesh, &s.layout)
+        } else {
+            own_nodes(s)
+        };
+        self.pattern = Pattern::build::<NODES>(
+            &s.layout.cells,
+            &s.shape.cell_nodes,
+            &ring,
+            &s.grid.free,
+            &s.grid.active,
+        );
+        self.evs.ring = ring;
+        self.values = vec![0.0; self.pattern.nnz()];
+        self.delta.resize(self.pattern.n_eq, 0.0);
+        self.residual.resize(self.pattern.n_eq, 0.0);
+        // an empty or singular structure shows at the numeric factorisation
+        self.lu = Lu::new(&self.pattern).ok();
+    }
+
+    /// Keep the stage's starting state, and set the grid up for it: mass,
+    /// loads, the pattern, the EVS coefficients, a zero increment but for
+    /// the prescribed nodes.
+    fn begin<const NODES: usize>(&mut self, s: &mut Solver<M, NODES>, settlement: f64) {
+        self.stress0.copy_from_slice(&s.particles.stress);
+        self.strain0.copy_from_slice(&s.particles.strain);
+        self.state0.copy_from_slice(&s.state);
+        self.refresh_pattern(s);
+        if s.formulation.evs {
+            self.evs.update(
+                &s.mesh,
+                &s.layout,
+                &s.shape.grad,
+                &s.shape.cell_nodes,
+                &s.particles.volume,
+            );
+        }
+        scatter_mass(s);
+        s.external_forces();
+        let g = &mut s.grid;
+        for &n in &g.active {
+            g.du[n as usize] = [0.0; 2];
+        }
+        for &n in &s.loads.prescribed {
+            if g.is_active[n as usize] {
+                g.du[n as usize][1] = -settlement;
+            }
+        }
+    }
+
+    /// Back to the stage's start: stress, strain and state as they were.
+    fn rollback<const NODES: usize>(&mut self, s: &mut Solver<M, NODES>) {
+        s.particles.stress.copy_from_slice(&self.stress0);
+        s.particles.strain.copy_from_slice(&self.strain0);
+        s.state.copy_from_slice(&self.state0);
+        let g = &mut s.grid;
+        for &n in &g.active {
+            g.du[n as usize] = [0.0; 2];
+        }
+        internal_force(s);
+    }
+
+    /// The residual |R| over the free dofs at the increment `grid.du`:
+    /// strains (Eq. 16), EVS (Eq. 17-19), stresses from the stage start
+    /// with their tangents, the internal force.
+    fn evaluate<const NODES: usize>(&mut self, s: &mut Solver<M, NODES>) -> f64 {
+        s.strain_increments();
+        if s.formulation.evs {
+            s.evs.apply(
+                &s.mesh,
+                &s.layout,
+                &s.grid.active,
+                &s.particles.volume,
+                &mut s.de,
+            );
+        }
+        self.stress_and_tangent(s);
+        internal_force(s);
+        let g = &s.grid;
+        let (active, fe, fi, free) = (&g.active, &g.f_ext, &g.f_int, &g.free);
+        let [r2, _, _] = sum_chunks(active.len(), &mut s.partials, |r| {
+            let mut r2 = 0.0;
+            for &n in &active[r] {
+                let n = n as usize;
+                for d in 0..2 {
+                    let f = (fe[n][d] - fi[n][d]) * free[n][d];
+                    r2 += f * f;
+                }
+            }
+            [r2, 0.0, 0.0]
+        });
+        r2.sqrt()
+    }
+
+    /// sigma_p from the stage start by the increment's strain, after the
+    /// Jaumann rotation by its spin in large deformation, and D_p.
+    fn stress_and_tangent<const NODES: usize>(&mut self, s: &mut Solver<M, NODES>) {
+        let large = s.formulation.mode == Mode::Large;
+        let p = &mut s.particles;
+        let (de, spin, mats, material) = (&s.de, &s.spin, &s.materials, &p.material);
+        let (stress0, strain0, state0) = (&self.stress0, &self.strain0, &self.state0);
+        let n = de.len();
+        (
+            p.stress.par_chunks_mut(CHUNK),
+            p.strain.par_chunks_mut(CHUNK),
+            s.state.par_chunks_mut(CHUNK),
+            self.tangent.par_chunks_mut(CHUNK),
+        )
+            .into_par_iter()
+            .with_min_len(min_chunks(n))
+            .enumerate()
+            .for_each(|(k, (stress, strain, state, tangent))| {
+                let parts = stress.iter_mut().zip(strain).zip(state).zip(tangent);
+                for (j, (((sig, e), st), t)) in parts.enumerate() {
+                    let i = k * CHUNK + j;
+                    *sig = stress0[i];
+                    if large {
+                        let w = spin[i];
+                        let (sxx, syy, sxy) = (sig[0], sig[1], sig[2]);
+                        sig[0] += 2.0 * w * sxy;
+                        sig[1] -= 2.0 * w * sxy;
+                        sig[2] += w * (syy - sxx);
+                    }
+                    *st = state0[i];
+                    let d = de[i];
+                    *t = mats[material[i] as usize].update_with_tangent(sig, d, st);
+                    let e0 = strain0[i];
+                    *e = [e0[0] + d[0], e0[1] + d[1], e0[2] + d[2]];
+                }
+            });
+    }
+
+    /// K = sum_p B_p^T D_p Bbar_p V_p into the pattern's values, cell by
+    /// cell, one block colour at a time: a cell writes the rows of its own
+    /// nodes only, so blocks of a colour never write one value, and each
+    /// value is summed in the same order whatever the thread count.
+    fn assemble<const NODES: usize>(&mut self, s: &Solver<M, NODES>) {
+        self.values.fill(0.0);
+        let evs = s.formulation.evs;
+        let (pat, lin, tangent) = (&self.pattern, &self.evs, &self.tangent);
+        let (sh, p) = (&s.shape, &s.particles);
+        let layout = &s.layout;
+        let values = Shared::new(&mut self.values);
+        layout.for_blocks(|slots| {
+            for k in slots {
+                let ring = (pat.offsets[k + 1] - pat.offsets[k]) / (4 * NODES);
+                let mut kc = [[[[0.0; 2]; 2]; NODES]; NODES];
+                let mut c = [[0.0; 2]; NODES];
+                for &i in layout.particles.row(k) {
+                    let i = i as usize;
+                    let (g, d, v) = (&sh.grad[i], &tangent[i], p.volume[i]);
+                    for a in 0..NODES {
+                        let (gx, gy) = (g[a][0], g[a][1]);
+                        // B_a^T D, 2 x 3
+                        let bd = [
+                            [
+                                gx * d[0][0] + gy * d[2][0],
+                                gx * d[0][1] + gy * d[2][1],
+                                gx * d[0][2] + gy * d[2][2],
+                            ],
+                            [
+                                gy * d[1][0] + gx * d[2][0],
+                                gy * d[1][1] + gx * d[2][1],
+                                gy * d[1][2] + gx * d[2][2],
+                            ],
+                        ];
+                        // B_a^T D [1/2, 1/2, 0]: what a unit of smoothed
+                        // volumetric strain does to the force at a
+                        let t = [0.5 * (bd[0][0] + bd[0][1]), 0.5 * (bd[1][0] + bd[1][1])];
+                        for b in 0..NODES {
+                            let (hx, hy) = (g[b][0], g[b][1]);
+                            for r in 0..2 {
+                                let mut kx = bd[r][0] * hx + bd[r][2] * hy;
+                                let mut ky = bd[r][1] * hy + bd[r][2] * hx;
+                                if evs {
+                                    // Eq. 19: the particle's own volumetric strain taken out
+                                    kx -= t[r] * hx;
+                                    ky -= t[r] * hy;
+                                }
+                                kc[a][b][r][0] += v * kx;
+                                kc[a][b][r][1] += v * ky;
+                            }
+                        }
+                        if evs {
+                            c[a][0] += v * t[0];
+                            c[a][1] += v * t[1];
+                        }
+                    }
+                }
+                let base = pat.offsets[k];
+                let own = &pat.own[k];
+                let add = |at: u32, x: f64| {
+                    if at != NONE {
+                        // SAFETY: value `at` is in a row of this cell's
+                        // nodes, which no other block of this colour has.
+                        unsafe { *values.get(at as usize) += x };
+                    }
+                };
+                for a in 0..NODES {
+                    for b in 0..NODES {
+                        let at = base + (a * ring + own[b] as usize) * 4;
+                        for r in 0..2 {
+                            for q in 0..2 {
+                                add(pat.pos[at + 2 * r + q], kc[a][b][r][q]);
+                            }
+                        }
+                    }
+                    if evs {
+                        // Eq. 17-18: the cell's smoothed value, over its ring
+                        let h =
+                            &lin.h[lin.ring.offsets[k] as usize..lin.ring.offsets[k + 1] as usize];
+                        for (m, hm) in h.iter().enumerate() {
+                            let at = base + (a * ring + m) * 4;
+                            for r in 0..2 {
+                                for q in 0..2 {
+                                    add(pat.pos[at + 2 * r + q], c[a][r] * hm[q]);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        });
+    }
+
+    /// R on the free dofs, by equation, into `residual`.
+    fn gather_residual<const NODES: usize>(&mut self, s: &Solver<M, NODES>) {
+        let (g, eq) = (&s.grid, &self.pattern.eq);
+        for &n in &g.active {
+            let n = n as usize;
+            for d in 0..2 {
+                let e = eq[2 * n + d];
+                if e != NONE {
+                    self.residual[e as usize] = g.f_ext[n][d] - g.f_int[n][d];
+                }
+            }
+        }
+    }
+
+    /// du = base + eta delta on the free dofs.
+    fn step_to<const NODES: usize>(&self, s: &mut Solver<M, NODES>, eta: f64) {
+        let (g, eq) = (&mut s.grid, &self.pattern.eq);
+        for &n in &g.active {
+            let n = n as usize;
+            for d in 0..2 {
+                let e = eq[2 * n + d];
+                if e != NONE {
+                    g.du[n][d] = self.base[n][d] + eta * self.delta[e as usize];
+                }
+            }
+        }
+    }
+
+    /// delta . R now, the slope the line search zeroes.
+    fn slope<const NODES: usize>(&self, s: &Solver<M, NODES>) -> f64 {
+        let (g, eq) = (&s.grid, &self.pattern.eq);
+        let mut sum = 0.0;
+        for &n in &g.active {
+            let n = n as usize;
+            for d in 0..2 {
+                let e = eq[2 * n + d];
+                if e != NONE {
+                    sum += self.delta[e as usize] * (g.f_ext[n][d] - g.f_int[n][d]);
+                }
+            }
+        }
+        sum
+    }
+
+    /// One Newton correction with its line search; the new |R|, or None
+    /// when the tangent cannot be factored.
+    fn iterate<const NODES: usize>(
+        &mut self,
+        s: &mut Solver<M, NODES>,
+        r_now: f64,
+        clock: &mut Option<Instant>,
+    ) -> Option<f64> {
+        self.assemble(s);
+        self.lap(clock, |t| &mut t.assembly);
+        let lu = self.lu.as_mut()?;
+        lu.factor(&self.pattern, &self.values).ok()?;
+        self.lap(clock, |t| &mut t.factor);
+        self.gather_residual(s);
+        self.delta.copy_from_slice(&self.residual);
+        self.lu.as_mut()?.solve(&mut self.delta);
+        self.lap(clock, |t| &mut t.solve);
+        if !self.delta.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        for &n in &s.grid.active {
+            self.base[n as usize] = s.grid.du[n as usize];
+        }
+        let s0: f64 = self
+            .delta
+            .iter()
+            .zip(&self.residual)
+            .map(|(d, r)| d * r)
+            .sum();
+        let mut eta = 1.0;
+        self.step_to(s, eta);
+        let mut r = self.evaluate(s);
+        // backtrack while the step makes things worse: eta where the
+        // slope delta . R(eta) would vanish, by the secant through 0 and eta
+        for _ in 0..4 {
+            if !self.settings.line_search || (r.is_finite() && r < r_now) {
+                break;
+            }
+            let s1 = self.slope(s);
+            let secant = if s0 - s1 > 0.0 && s1.is_finite() {
+                eta * s0 / (s0 - s1)
+            } else {
+                0.5 * eta
+            };
+            eta = secant.clamp(0.1 * eta, 0.9 * eta);
+            self.step_to(s, eta);
+            r = self.evaluate(s);
+        }
+        self.lap(clock, |t| &mut t.stress);
+        Some(r)
+    }
+
+    /// The stage converged: the grid's increment moves the particles (in
+    /// large deformation, to new cells), and the grid's forces are made
+    /// anew if the active set changed, for the reaction and the output.
+    fn commit<const NODES: usize>(
+        &mut self,
+        s: &mut Solver<M, NODES>,
+        iterations: usize,
+    ) -> Result<(), SolveError> {
+        let g = &mut s.grid;
+        for &n in &g.active {
+            let n = n as usize;
+            g.u[n][0] += g.du[n][0];
+            g.u[n][1] += g.du[n][1];
+        }
+        s.steps += iterations as u64;
+        let rebuilds = s.grid.rebuilds;
+        s.update_positions()?;
+        if s.grid.rebuilds != rebuilds {
+            scatter_mass(s);
+            s.external_forces();
+            internal_force(s);
+        }
+        Ok(())
+    }
+}
+
+impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
+    fn equilibrate(
+        &mut self,
+        s: &mut Solver<M, NODES>,
+        stage: Stage,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<Equilibrium, SolveError> {
+        let mut clock = self.timing.is_some().then(Instant::now);
+        let settlement = match stage {
+            Stage::Settlement { from, to, .. } => to - from,
+            _ => 0.0,
+        };
+        self.begin(s, settlement);
+        let mut r = self.evaluate(s);
+        self.lap(&mut clock, |t| &mut t.other);
+        // the force of what the stage changed
+        let reference = match stage {
+            Stage::Load { from, to, .. } => (to - from).abs() * s.load_per_pressure(),
+            Stage::Gravity => external_norm(s),
+            // the out-of-balance force of the prescribed nodes' push
+            Stage::Settlement { .. } => r,
+        };
+        let reference = if reference > 0.0 {
+            reference
+        } else {
+            external_norm(s).max(f64::MIN_POSITIVE)
+        };
+        self.residuals.clear();
+        self.residuals.push(r / reference);
+        let mut it = 0;
+        let converged = loop {
+            if r <= self.settings.tolerance * reference {
+                break true;
+            }
+            if it == self.settings.max_iterations || stop() {
+                break false;
+            }
+            it += 1;
+            match self.iterate(s, r, &mut clock) {
+                Some(next) if next.is_finite() => r = next,
+                _ => break false,
+            }
+            self.residuals.push(r / reference);
+        };
+        let out = Equilibrium {
+            converged,
+            iterations: it,
+            force_error: r / reference,
+            energy_error: 0.0,
+        };
+        if converged {
+            self.commit(s, it)?;
+        } else {
+            self.rollback(s);
+        }
+        self.lap(&mut clock, |t| &mut t.other);
+        Ok(out)
+    }
+
+    fn restores(&self) -> bool {
+        true
+    }
+
+    fn residuals(&self) -> &[f64] {
+        &self.residuals
+    }
+}
+
+/// |F_ext| over the free dofs.
+fn external_norm<M: Material, const NODES: usize>(s: &Solver<M, NODES>) -> f64 {
+    let g = &s.grid;
+    let mut sum = 0.0;
+    for &n in &g.active {
+        let n = n as usize;
+        for d in 0..2 {
+            sum += (g.f_ext[n][d] * g.free[n][d]).powi(2);
+        }
+    }
+    sum.sqrt()
+}
+
+/// Per active cell, its own nodes, sorted: the ring without EVS.
+fn own_nodes<M: Material, const NODES: usize>(s: &Solver<M, NODES>) -> Csr {
+    let mut ring = Csr::default();
+    ring.offsets.push(0);
+    for &c in &s.layout.cells {
+        let k = s.mesh.kinds[c as usize].nodes();
+        let start = ring.items.len();
+        ring.items.extend_from_slice(&s.mesh.cells[c as usize][..k]);
+        ring.items[start..].sort_unstable();
+        ring.offsets.push(ring.items.len() as u32);
+    }
+    ring
+}
+
+/// m_i = sum_p m_p N_ip (Eq. 10), for the self-weight.
+fn scatter_mass<M: Material, const NODES: usize>(s: &mut Solver<M, NODES>) {
+    let g = &mut s.grid;
+    let mass = Shared::new(&mut g.mass);
+    let active = &g.active;
+    for_chunks(active.len(), |r| {
+        for &n in &active[r] {
+            // SAFETY: each active node is in one chunk.
+            unsafe { *mass.get(n as usize) = 0.0 };
+        }
+    });
+    let (p, sh) = (&s.particles, &s.shape);
+    s.layout.for_particles(|i| {
+        let (n, nodes) = (&sh.n[i], &sh.cell_nodes[p.cell[i] as usize]);
+        for a in 0..NODES {
+            // SAFETY: blocks of one colour share no node.
+            unsafe { *mass.get(nodes[a] as usize) += p.mass[i] * n[a] };
+        }
+    });
+}
+
+/// F_int,i = sum_p B_ip^T sigma_p V_p (Eq. 11).
+fn internal_force<M: Material, const NODES: usize>(s: &mut Solver<M, NODES>) {
+    let g = &mut s.grid;
+    let fi = Shared::new(&mut g.f_int);
+    let active = &g.active;
+    for_chunks(active.len(), |r| {
+        for &n in &active[r] {
+            // SAFETY: each active node is in one chunk.
+            unsafe { *fi.get(n as usize) = [0.0; 2] };
+        }
+    });
+    let (p, sh) = (&s.particles, &s.shape);
+    s.layout.for_particles(|i| {
+        let (vol, st) = (p.volume[i], p.stress[i]);
+        let (grad, nodes) = (&sh.grad[i], &sh.cell_nodes[p.cell[i] as usize]);
+        for a in 0..NODES {
+            // SAFETY: blocks of one colour share no node.
+            let f = unsafe { fi.get(nodes[a] as usize) };
+            f[0] += vol * (st[0] * grad[a][0] + st[2] * grad[a][1]);
+            f[1] += vol * (st[2] * grad[a][0] + st[1] * grad[a][1]);
+        }
+    });
+}
