@@ -130,6 +130,9 @@ mod tests {
             time_steps: 1,
             force_error: 0.0,
             energy_error: 0.0,
+            newton_iterations: 0,
+            cuts: 0,
+            residuals: Vec::new(),
         }
     }
 

@@ -45,6 +45,10 @@ enum Command {
         /// No progress line.
         #[arg(short, long)]
         quiet: bool,
+        /// Every load step on a line of its own; with the implicit scheme,
+        /// the residual after each Newton iteration.
+        #[arg(short, long, conflicts_with = "quiet")]
+        verbose: bool,
         /// Print the case as it would run, defaults filled in, and stop.
         #[arg(long)]
         print_case: bool,
@@ -156,6 +160,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             set,
             out,
             quiet,
+            verbose,
             print_case,
         } => {
             let (case_path, c) = match &case {
@@ -177,6 +182,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let opts = mpm::runner::RunOptions {
                 out: out.clone(),
                 progress: !quiet,
+                verbose,
             };
             // Ctrl-C or SIGTERM: stop at the next check, write a last frame and
             // a summary saying so; a second signal ends the process at once.

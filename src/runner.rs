@@ -2,8 +2,8 @@
 //! solver's cell size and material at compile time, runs the loading with
 //! dynamic relaxation, and writes the summary.
 
-use crate::case::Case;
 use crate::case::problem::{Relaxation, Setup, setup, warnings};
+use crate::case::{Case, Scheme};
 use crate::error::InputError;
 use crate::footing;
 use crate::material::{Material, MaterialJob, with_materials};
@@ -12,8 +12,8 @@ use crate::output::folder::{Frames, RunFolder};
 use crate::output::progress::Progress;
 use crate::output::summary::Summary;
 use crate::output::vtk::write_atomic;
-use crate::solver::Solver;
 use crate::solver::loading::{self, Control, Observer, StepRecord, View};
+use crate::solver::{Driver, Newton, NewtonSettings, Solver};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -27,6 +27,8 @@ pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 pub struct RunOptions {
     pub out: PathBuf,
     pub progress: bool,
+    /// A line per load step, with its Newton residuals.
+    pub verbose: bool,
 }
 
 /// Errors of a run: bad input (before anything ran) or output trouble.
@@ -62,7 +64,9 @@ pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, 
             let Setup {
                 mut problem,
                 formulation,
+                scheme,
                 relaxation,
+                newton,
                 loading,
             } = setup(case, case_file)?;
             let warned = warnings(case, &problem.mesh, &problem.materials);
@@ -77,7 +81,9 @@ pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, 
                 Job {
                     problem,
                     formulation,
+                    scheme,
                     relaxation,
+                    newton,
                     loading,
                     case,
                     case_file,
@@ -93,7 +99,9 @@ pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, 
 struct Job<'a> {
     problem: crate::solver::Problem<crate::material::AnyModel>,
     formulation: crate::solver::Formulation,
+    scheme: Scheme,
     relaxation: Relaxation,
+    newton: NewtonSettings,
     loading: loading::Loading,
     case: &'a Case,
     case_file: &'a Path,
@@ -142,7 +150,9 @@ impl Job<'_> {
         let Job {
             problem,
             formulation,
+            scheme,
             relaxation: r,
+            newton,
             loading,
             case,
             case_file,
@@ -158,7 +168,6 @@ impl Job<'_> {
         let (cells, nodes) = (problem.mesh.n_cells(), problem.mesh.n_nodes());
         let mut solver = Solver::<M, NODES>::new(problem.with_materials(materials), formulation)
             .map_err(|e| InputError::new(case_file, e.to_string()))?;
-        let mut driver = r.driver(&solver);
         let frames = Frames {
             every: case.output.every,
             particles: case.output.particles,
@@ -170,7 +179,7 @@ impl Job<'_> {
             &opts.out,
             frames,
             cohesion.unwrap_or(f64::NAN),
-            Progress::new(opts.progress, loading.steps()),
+            Progress::new(opts.progress, loading.steps()).verbose(opts.verbose),
         )
         .map_err(output_error(&opts.out))?;
         let case_copy = opts.out.join("case.toml");
@@ -179,25 +188,22 @@ impl Job<'_> {
         })?;
         write_atomic(&case_copy, |w| w.write_all(text.as_bytes()))
             .map_err(output_error(&case_copy))?;
-        let start = Instant::now();
-        let (records, stop) = loading::run(
-            &mut solver,
-            &mut driver,
-            &loading,
-            &mut Watch {
-                folder: &mut folder,
-                steps_after_collapse: case.stop.steps_after_collapse,
-                tangent_factor: case.ultimate.tangent_factor,
-            },
-        )
+        let mut watch = Watch {
+            folder: &mut folder,
+            steps_after_collapse: case.stop.steps_after_collapse,
+            tangent_factor: case.ultimate.tangent_factor,
+        };
+        let (records, stop, wall, dt) = match scheme {
+            Scheme::Explicit => {
+                let mut driver = r.driver(&solver);
+                load(&mut solver, &mut driver, &loading, &mut watch)
+            }
+            Scheme::Implicit => {
+                let mut driver = Newton::new(&solver, newton);
+                load(&mut solver, &mut driver, &loading, &mut watch)
+            }
+        }
         .map_err(output_error(&opts.out))?;
-        let wall = start.elapsed().as_secs_f64();
-        folder.progress.finish();
-        // The last frame, whatever stopped the run.
-        let last = records.last().map_or(0, |r| r.load_step);
-        let eps_p = || solver.plastic_strain();
-        let view = solver.view(Some(&driver.explicit.velocity), &eps_p);
-        folder.frame(&view, last).map_err(output_error(&opts.out))?;
         let ultimate = footing::ultimate(&records, case.ultimate.tangent_factor);
         let over_c = |q: Option<f64>| q.zip(cohesion).map(|(q, c)| q / c);
         let qu_over_c = over_c(ultimate.tangent);
@@ -211,7 +217,8 @@ impl Job<'_> {
             cell_type: cell_type.into(),
             particles: solver.particles.len(),
             particles_per_cell: case.particles.per_cell,
-            dt: Some(driver.explicit.dt),
+            dt,
+            scheme,
             cohesion,
             reference: case.reference,
             qu_over_c,
@@ -224,7 +231,8 @@ impl Job<'_> {
             settlement_m: records.last().map_or(0.0, |r| r.settlement),
             monitor_particle: solver.particles.id[solver.monitor] as usize,
             load_steps: records.iter().filter(|r| r.load_step > 0).count(),
-            time_steps: steps,
+            time_steps: if scheme == Scheme::Explicit { steps } else { 0 },
+            newton_iterations: records.iter().map(|r| r.newton_iterations as u64).sum(),
             particle_reorders: solver.reorder.count,
             wall_seconds: wall,
             particle_steps_per_second: steps as f64 * solver.particles.len() as f64 / compute,
@@ -246,4 +254,23 @@ impl Job<'_> {
         write_atomic(&path, |w| w.write_all(json.as_bytes())).map_err(output_error(&path))?;
         Ok(summary)
     }
+}
+
+/// The loading with `driver`, and the last frame, whatever stopped it:
+/// the records, why it stopped, the wall time and the time step if any.
+fn load<M: Material, const NODES: usize, D: Driver<M, NODES>>(
+    solver: &mut Solver<M, NODES>,
+    driver: &mut D,
+    loading: &loading::Loading,
+    watch: &mut Watch,
+) -> std::io::Result<(Vec<StepRecord>, loading::StopReason, f64, Option<f64>)> {
+    let start = Instant::now();
+    let (records, stop) = loading::run(solver, driver, loading, watch)?;
+    let wall = start.elapsed().as_secs_f64();
+    watch.folder.progress.finish();
+    let last = records.last().map_or(0, |r| r.load_step);
+    let eps_p = || solver.plastic_strain();
+    let view = solver.view(driver.node_velocity(), &eps_p);
+    watch.folder.frame(&view, last)?;
+    Ok((records, stop, wall, driver.time_step()))
 }

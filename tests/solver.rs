@@ -148,6 +148,7 @@ fn footing(h: f64) -> f64 {
         &RunOptions {
             out: out.clone(),
             progress: false,
+            verbose: false,
         },
     )
     .unwrap();
@@ -203,6 +204,7 @@ fn faster_answers_give_the_same_ultimate_load() {
             &RunOptions {
                 out: out_dir(name),
                 progress: false,
+                verbose: false,
             },
         )
         .unwrap()
@@ -248,6 +250,7 @@ fn displacement_control_smooth_and_rough_reach_pi_plus_2() {
             &RunOptions {
                 out: out.clone(),
                 progress: false,
+                verbose: false,
             },
         )
         .unwrap();

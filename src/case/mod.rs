@@ -151,9 +151,20 @@ pub struct DisplacementOptions {
     pub rough: bool,
 }
 
+/// How each load step reaches equilibrium.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scheme {
+    /// Dynamic relaxation: damped explicit time steps.
+    Explicit,
+    /// Newton's method on the grid, with step cutting.
+    Implicit,
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverOptions {
+    pub scheme: Scheme,
     pub mode: Mode,
     /// Enhanced volumetric strain against locking (paper Eq. 17-19).
     pub evs: bool,
@@ -173,6 +184,15 @@ pub struct SolverOptions {
     pub max_steps_per_load_step: usize,
     /// Rayon threads; 0 for all cores.
     pub threads: usize,
+    /// Implicit: |R| over the force of what the step changed at which it
+    /// has converged.
+    pub newton_tolerance: f64,
+    /// Implicit: Newton iterations before a step is cut.
+    pub max_iterations: usize,
+    pub line_search: bool,
+    /// Implicit: the smallest step, as a fraction of the increment; a step
+    /// that fails at it ends the run (the convergence collapse load).
+    pub min_step_fraction: f64,
 }
 
 impl Default for SolverOptions {
@@ -188,6 +208,11 @@ impl Default for SolverOptions {
             criterion: Criterion::Increment,
             max_steps_per_load_step: 20_000,
             threads: 0,
+            scheme: Scheme::Explicit,
+            newton_tolerance: 1e-8,
+            max_iterations: 25,
+            line_search: true,
+            min_step_fraction: 1.0 / 64.0,
         }
     }
 }

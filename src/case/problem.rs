@@ -2,14 +2,14 @@
 //! particles seeded, materials built, and the plain settings of the
 //! formulation, the driver and the loading.
 
-use super::Case;
+use super::{Case, Scheme};
 use crate::error::InputError;
 use crate::material::{AnyModel, Material};
 use crate::mesh::{CellKind, Mesh, gmsh};
 use crate::seed;
 use crate::solver::{
     Criterion, Driven, DynamicRelaxation, Explicit, Formulation, Gravity, Loading, Mode,
-    PrescribedSettlement, Problem, Solver, SurfaceLoad,
+    NewtonSettings, PrescribedSettlement, Problem, Solver, SurfaceLoad, loading::Cutting,
 };
 use std::path::Path;
 
@@ -26,11 +26,16 @@ pub struct Relaxation {
     pub criterion: Criterion,
 }
 
+/// A step converging in this many Newton iterations lets the next double.
+const GROW_BELOW: usize = 5;
+
 /// A case, ready to solve.
 pub struct Setup {
     pub problem: Problem<AnyModel>,
     pub formulation: Formulation,
+    pub scheme: Scheme,
     pub relaxation: Relaxation,
+    pub newton: NewtonSettings,
     pub loading: Loading,
 }
 
@@ -214,6 +219,12 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             mode: s.mode,
             evs: s.evs,
         },
+        scheme: s.scheme,
+        newton: NewtonSettings {
+            tolerance: s.newton_tolerance,
+            max_iterations: s.max_iterations,
+            line_search: s.line_search,
+        },
         relaxation: Relaxation {
             courant: s.courant,
             adaptive_damping: s.adaptive_damping,
@@ -234,6 +245,10 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             max_pressure: steps.1,
             max_settlement: case.stop.max_settlement,
             tight_reference: case.ultimate.tight_reference,
+            cutting: (s.scheme == Scheme::Implicit).then_some(Cutting {
+                min_fraction: s.min_step_fraction,
+                grow_below: GROW_BELOW,
+            }),
         },
     })
 }

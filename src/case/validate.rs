@@ -208,6 +208,30 @@ impl Case {
                 return bad(&key("solver", k), format!("{k} = {v} must be in (0, 1)"));
             }
         }
+        if !(s.newton_tolerance > 0.0 && s.newton_tolerance < 1.0) {
+            return bad(
+                &key("solver", "newton_tolerance"),
+                format!(
+                    "newton_tolerance = {} must be in (0, 1)",
+                    s.newton_tolerance
+                ),
+            );
+        }
+        if s.max_iterations == 0 {
+            return bad(
+                &key("solver", "max_iterations"),
+                "must be at least 1".into(),
+            );
+        }
+        if !(s.min_step_fraction > 0.0 && s.min_step_fraction <= 1.0) {
+            return bad(
+                &key("solver", "min_step_fraction"),
+                format!(
+                    "min_step_fraction = {} must be in (0, 1]",
+                    s.min_step_fraction
+                ),
+            );
+        }
         if s.max_steps_per_load_step == 0 {
             return bad(
                 &key("solver", "max_steps_per_load_step"),

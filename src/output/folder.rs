@@ -38,8 +38,7 @@ pub struct RunFolder {
     pub write_seconds: f64,
 }
 
-pub const CSV_HEADER: &str =
-    "load_step,pressure_kpa,q_over_c,settlement_m,converged,time_steps,force_error,energy_error\n";
+pub const CSV_HEADER: &str = "load_step,pressure_kpa,q_over_c,settlement_m,converged,time_steps,force_error,energy_error,newton_iterations,cuts,residuals\n";
 
 impl RunFolder {
     /// Create (or reuse) `dir`, checking that it can be written.
@@ -256,8 +255,10 @@ fn grid_frame<'a>(v: &View<'a>, time: f64) -> Vtu<'a> {
 impl RunFolder {
     /// A load step: its row of the table, a frame when one is due, progress.
     pub fn record(&mut self, view: &View, r: &StepRecord) -> io::Result<()> {
+        // the residuals as one field, space separated
+        let residuals: Vec<String> = r.residuals.iter().map(|x| format!("{x:.3e}")).collect();
         self.rows.push_str(&format!(
-            "{},{},{},{},{},{},{:e},{:e}\n",
+            "{},{},{},{},{},{},{:e},{:e},{},{},{}\n",
             r.load_step,
             r.pressure / 1e3,
             r.pressure / self.cohesion,
@@ -265,7 +266,10 @@ impl RunFolder {
             if r.converged { "yes" } else { "no" },
             r.time_steps,
             r.force_error,
-            r.energy_error
+            r.energy_error,
+            r.newton_iterations,
+            r.cuts,
+            residuals.join(" ")
         ));
         self.write_csv()?;
         let every = self.frames.every;

@@ -10,6 +10,8 @@ pub struct Progress {
     started: Instant,
     /// Load steps in the whole run, for the time estimate.
     pub planned_steps: usize,
+    /// Every step on its own line, with its Newton residuals.
+    pub verbose: bool,
 }
 
 impl Progress {
@@ -18,7 +20,13 @@ impl Progress {
             on,
             started: Instant::now(),
             planned_steps: planned_steps.max(1),
+            verbose: false,
         }
+    }
+
+    pub fn verbose(mut self, on: bool) -> Self {
+        self.verbose = on;
+        self
     }
 
     /// Show a load step; `cohesion` gives q/c (NaN for none).
@@ -35,18 +43,35 @@ impl Progress {
             String::new()
         };
         let line = format!(
-            "load step {:>4}/{}  q = {:>7.1} kPa{ratio}  settlement {:>8.4} m  {:>6} steps{}  {:>6.1} s, at most {:.0} s left",
+            "load step {:>4}/{}  q = {:>7.1} kPa{ratio}  settlement {:>8.4} m  {}{}  {:>6.1} s, at most {:.0} s left",
             r.load_step,
             self.planned_steps,
             r.pressure / 1e3,
             r.settlement,
-            r.time_steps,
+            if r.newton_iterations > 0 {
+                format!("{:>3} iterations", r.newton_iterations)
+            } else {
+                format!("{:>6} steps", r.time_steps)
+            },
             if r.converged { "" } else { " (not converged)" },
             elapsed,
             left
         );
         let mut e = io::stderr();
-        if io::IsTerminal::is_terminal(&e) {
+        if self.verbose {
+            let _ = writeln!(e, "{line}");
+            if !r.residuals.is_empty() {
+                let cut = if r.cuts > 0 {
+                    format!(" (step halved {} times)", r.cuts)
+                } else {
+                    String::new()
+                };
+                let _ = writeln!(e, "    |R| / |dF|{cut}:");
+                for (i, x) in r.residuals.iter().enumerate() {
+                    let _ = writeln!(e, "      iteration {i:>2}  {x:.3e}");
+                }
+            }
+        } else if io::IsTerminal::is_terminal(&e) {
             let _ = write!(e, "\r{line}\x1b[K");
         } else if r.load_step.is_multiple_of(10) || !r.converged {
             let _ = writeln!(e, "{line}");

@@ -16,6 +16,8 @@ pub struct Summary {
     pub particles_per_cell: usize,
     /// The explicit time step, s.
     pub dt: Option<f64>,
+    /// "explicit" or "implicit".
+    pub scheme: crate::case::Scheme,
     /// The c of q/c: the undrained strength of the first Tresca material.
     pub cohesion: Option<f64>,
     /// The closed form the case names.
@@ -31,7 +33,10 @@ pub struct Summary {
     /// Index of the monitored particle in the particle frames.
     pub monitor_particle: usize,
     pub load_steps: usize,
+    /// Explicit time steps (0 for implicit).
     pub time_steps: u64,
+    /// Newton iterations, with those of steps that were cut (0 for explicit).
+    pub newton_iterations: u64,
     /// Times the particles were put back in cell order in memory.
     pub particle_reorders: u64,
     pub wall_seconds: f64,
@@ -105,10 +110,17 @@ impl Summary {
         let dt = self
             .dt
             .map_or(String::new(), |dt| format!(" (dt {dt:.3e} s)"));
-        s.push_str(&format!(
-            "{} load steps, {} time steps{dt}, {} particles, {:.2} s wall, {:.2e} particle-steps/s\n",
-            self.load_steps, self.time_steps, self.particles, self.wall_seconds, self.particle_steps_per_second
-        ));
+        if self.scheme == crate::case::Scheme::Implicit {
+            s.push_str(&format!(
+                "{} load steps, {} Newton iterations, {} particles, {:.2} s wall\n",
+                self.load_steps, self.newton_iterations, self.particles, self.wall_seconds
+            ));
+        } else {
+            s.push_str(&format!(
+                "{} load steps, {} time steps{dt}, {} particles, {:.2} s wall, {:.2e} particle-steps/s\n",
+                self.load_steps, self.time_steps, self.particles, self.wall_seconds, self.particle_steps_per_second
+            ));
+        }
         s
     }
 }

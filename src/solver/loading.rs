@@ -34,6 +34,19 @@ pub struct Loading {
     /// Solve the first load step tightly: its slope is the reference of
     /// the tangent collapse.
     pub tight_reference: bool,
+    /// Cut a step that does not converge, where the driver can retry it.
+    pub cutting: Option<Cutting>,
+}
+
+/// Automatic step cutting: a load step that does not converge is halved
+/// and tried again, down to `min_fraction` of the increment; a step that
+/// converges in `grow_below` iterations or fewer lets the next one double,
+/// up to the increment. The last converged step at the smallest size is
+/// the convergence collapse load.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cutting {
+    pub min_fraction: f64,
+    pub grow_below: usize,
 }
 
 impl Loading {
@@ -55,9 +68,18 @@ pub struct StepRecord {
     pub pressure: f64,
     pub settlement: f64,
     pub converged: bool,
+    /// Explicit time steps taken.
     pub time_steps: usize,
     pub force_error: f64,
     pub energy_error: f64,
+    /// Newton iterations spent on the step, with those of attempts that
+    /// were cut.
+    pub newton_iterations: usize,
+    /// How many times the step was halved before it converged.
+    pub cuts: usize,
+    /// The relative residual before and after each Newton iteration of the
+    /// attempt that is recorded.
+    pub residuals: Vec<f64>,
 }
 
 /// Why the loading ended.
@@ -131,8 +153,9 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
     }
 }
 
-/// The whole loading: self-weight, then pressure steps until the maximum, a
-/// step that does not converge, the settlement limit, or the observer's stop.
+/// The whole loading: self-weight, then pressure (or settlement) steps
+/// until the maximum, a step that does not converge (after cutting, where
+/// the driver allows it), the settlement limit, or the observer's stop.
 pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     s: &mut Solver<M, NODES>,
     driver: &mut D,
@@ -140,10 +163,17 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     obs: &mut dyn Observer,
 ) -> std::io::Result<(Vec<StepRecord>, StopReason)> {
     let mut records: Vec<StepRecord> = Vec::new();
-    let first = if l.gravity { 0 } else { 1 };
-    for k in first..=l.steps() {
-        let level = k as f64 * l.increment.max(0.0);
-        let reference = k == 1 && l.tight_reference;
+    let explicit = driver.time_step().is_some();
+    let cutting = l.cutting.filter(|_| driver.restores());
+    // the level in units of the increment: whole numbers, or binary
+    // fractions of them after a cut, so levels are exact multiples
+    let (mut units, mut step) = (0.0f64, 1.0f64);
+    let end = l.steps() as f64;
+    let (mut k, mut spent, mut cuts) = (if l.gravity { 0 } else { 1 }, 0, 0);
+    while k == 0 || units < end {
+        let target = (units + step).min(end);
+        let level = target * l.increment.max(0.0);
+        let reference = k == 1 && cuts == 0 && l.tight_reference;
         let stage = match (k, l.driven) {
             (0, _) => Stage::Gravity,
             (_, Driven::Pressure) => {
@@ -168,6 +198,23 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             Ok(r) => r,
             Err(e) => return Ok((records, stop_on(e))),
         };
+        spent += r.iterations;
+        if let Some(c) = cutting
+            && k > 0
+            && !r.converged
+            && !obs.interrupted()
+            && 0.5 * step >= c.min_fraction
+        {
+            // the driver is back at the step's start: half the step again
+            match stage {
+                Stage::Load { from, .. } => s.loads.pressure = from,
+                Stage::Settlement { from, .. } => s.loads.settlement = from,
+                Stage::Gravity => {}
+            }
+            step *= 0.5;
+            cuts += 1;
+            continue;
+        }
         // under displacement control the curve is the reaction against the
         // prescribed settlement
         let (pressure, settlement) = match l.driven {
@@ -180,9 +227,12 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             pressure,
             settlement,
             converged: r.converged,
-            time_steps: r.iterations,
+            time_steps: if explicit { r.iterations } else { 0 },
             force_error: r.force_error,
             energy_error: r.energy_error,
+            newton_iterations: if explicit { 0 } else { spent },
+            cuts,
+            residuals: driver.residuals().to_vec(),
         });
         let eps_p = || s.plastic_strain();
         let control = obs.load_step(&s.view(driver.node_velocity(), &eps_p), &records)?;
@@ -197,10 +247,20 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
                 let pressure = records.last().expect("this step").pressure;
                 return Ok((records, StopReason::NotConverged { pressure }));
             }
-            _ => {}
+            _ => {
+                units = target;
+                if let Some(c) = cutting
+                    && r.iterations <= c.grow_below
+                {
+                    step = (2.0 * step).min(1.0);
+                }
+            }
         }
+        k += 1;
+        spent = 0;
+        cuts = 0;
         if let Some(limit) = l.max_settlement
-            && k > 0
+            && k > 1
             && records.last().expect("this step").settlement > limit
         {
             return Ok((records, StopReason::Settlement { limit }));

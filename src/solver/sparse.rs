@@ -10,6 +10,7 @@
 
 use crate::mesh::{Csr, NONE};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::lu::{LuSymbolicParams, NumericLu, SymbolicLu, factorize_symbolic_lu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par};
@@ -156,8 +157,12 @@ pub struct Lu {
 impl Lu {
     /// The ordering and symbolic factorisation of `p`'s structure.
     pub fn new(p: &Pattern) -> Result<Self, Singular> {
-        let symbolic = factorize_symbolic_lu(p.symbolic(), LuSymbolicParams::default())
-            .map_err(|e| Singular(format!("{e:?}")))?;
+        let params = LuSymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+            ..Default::default()
+        };
+        let symbolic =
+            factorize_symbolic_lu(p.symbolic(), params).map_err(|e| Singular(format!("{e:?}")))?;
         let req = StackReq::or(
             symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),

@@ -64,6 +64,7 @@ pub fn elastic_footing_settlement(nu: f64, evs: bool, ftol: f64) -> f64 {
         &RunOptions {
             out,
             progress: false,
+            verbose: false,
         },
     )
     .unwrap();
