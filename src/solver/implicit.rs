@@ -10,7 +10,8 @@
 //! ```
 //!
 //! until |R| <= tolerance times the force of what the stage changed. D_p is
-//! the material's consistent tangent; Bbar_p is B_p with the enhanced
+//! the material's consistent tangent, with, in large deformation, the
+//! Jaumann rotation of the start stress linearised too; Bbar_p is B_p with the enhanced
 //! volumetric strain ([`super::evs::EvsLinear`]), so the discrete equations
 //! are the explicit step's and both schemes converge to one answer.
 
@@ -166,6 +167,20 @@ impl<M: Material> Newton<M> {
         }
     }
 
+    /// Whether every nodal increment is under half the smallest active cell's height.
+    fn moves_less_than_half_a_cell<const NODES: usize>(&self, s: &Solver<M, NODES>) -> bool {
+        let h = s
+            .layout
+            .cells
+            .iter()
+            .map(|&c| s.mesh.heights[c as usize])
+            .fold(f64::INFINITY, f64::min);
+        s.grid.active.iter().all(|&n| {
+            let d = s.grid.du[n as usize];
+            d[0].hypot(d[1]) < 0.5 * h
+        })
+    }
+
     /// Back to the stage's start: stress, strain and state as they were.
     fn rollback<const NODES: usize>(&mut self, s: &mut Solver<M, NODES>) {
         s.particles.stress.copy_from_slice(&self.stress0);
@@ -255,7 +270,9 @@ impl<M: Material> Newton<M> {
     fn assemble<const NODES: usize>(&mut self, s: &Solver<M, NODES>) {
         self.values.fill(0.0);
         let evs = s.formulation.evs;
-        let (pat, lin, tangent) = (&self.pattern, &self.evs, &self.tangent);
+        let large = s.formulation.mode == Mode::Large;
+        let (pat, lin, tangent, stress0) = (&self.pattern, &self.evs, &self.tangent, &self.stress0);
+        let (mats, material) = (&s.materials, &s.particles.material);
         let (sh, p) = (&s.shape, &s.particles);
         let layout = &s.layout;
         let values = Shared::new(&mut self.values);
@@ -267,6 +284,23 @@ impl<M: Material> Newton<M> {
                 for &i in layout.particles.row(k) {
                     let i = i as usize;
                     let (g, d, v) = (&sh.grad[i], &tangent[i], p.volume[i]);
+                    // Large deformation: the Jaumann rotation of the start
+                    // stress by the spin w enters the trial stress as the
+                    // deviatoric r w, r = (2 sxy, -2 sxy, syy - sxx); it is
+                    // the elastic strain D_e^-1 r w, so sigma moves by
+                    // q w, q = D_alg D_e^-1 r, and w = sum_b (g_by u_bx - g_bx u_by) / 2.
+                    let q = if large {
+                        let s0 = stress0[i];
+                        let g2 = 2.0 * mats[material[i] as usize].elastic().g;
+                        let e = [
+                            2.0 * s0[2] / g2,
+                            -2.0 * s0[2] / g2,
+                            2.0 * (s0[1] - s0[0]) / g2,
+                        ];
+                        [0, 1, 2].map(|r| d[r][0] * e[0] + d[r][1] * e[1] + d[r][2] * e[2])
+                    } else {
+                        [0.0; 3]
+                    };
                     for a in 0..NODES {
                         let (gx, gy) = (g[a][0], g[a][1]);
                         // B_a^T D, 2 x 3
@@ -285,6 +319,8 @@ impl<M: Material> Newton<M> {
                         // B_a^T D [1/2, 1/2, 0]: what a unit of smoothed
                         // volumetric strain does to the force at a
                         let t = [0.5 * (bd[0][0] + bd[0][1]), 0.5 * (bd[1][0] + bd[1][1])];
+                        // B_a^T q
+                        let bq = [gx * q[0] + gy * q[2], gy * q[1] + gx * q[2]];
                         for b in 0..NODES {
                             let (hx, hy) = (g[b][0], g[b][1]);
                             for r in 0..2 {
@@ -294,6 +330,10 @@ impl<M: Material> Newton<M> {
                                     // Eq. 19: the particle's own volumetric strain taken out
                                     kx -= t[r] * hx;
                                     ky -= t[r] * hy;
+                                }
+                                if large {
+                                    kx += 0.5 * bq[r] * hy;
+                                    ky -= 0.5 * bq[r] * hx;
                                 }
                                 kc[a][b][r][0] += v * kx;
                                 kc[a][b][r][1] += v * ky;
@@ -507,6 +547,10 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
             }
             self.residuals.push(r / reference);
         };
+        // a step that moves the grid by more than half a cell is too large
+        // to follow the particles through (and past a collapse, is the
+        // mechanism running away): cut it
+        let converged = converged && self.moves_less_than_half_a_cell(s);
         let out = Equilibrium {
             converged,
             iterations: it,
