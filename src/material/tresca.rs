@@ -150,9 +150,7 @@ impl Tresca {
                 dt[3],
             ];
             let dab = -sc * dt[0] + sc * dt[1] + cos2 * dt[2];
-            let dq: Vec<f64> = (0..3)
-                .map(|i| (0..3).map(|j| jac[i][j] * dp[j]).sum())
-                .collect();
+            let dq: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| jac[i][j] * dp[j]).sum());
             let dsab = turn * dab;
             m[0][k] = cc * dq[0] + ss * dq[1] - 2.0 * sc * dsab;
             m[1][k] = ss * dq[0] + cc * dq[1] + 2.0 * sc * dsab;

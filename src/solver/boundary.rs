@@ -33,6 +33,8 @@ pub struct Loads {
     pub nodal: Vec<[f64; 2]>,
     /// The nodes whose `nodal` is not zero.
     pub loaded_nodes: Vec<u32>,
+    /// Scratch per node for [`Solver::load_per_pressure`], zero between calls.
+    pub unit: Vec<[f64; 2]>,
     /// Displacement control: the nodes pushed down, the settlement they
     /// are at now (m, downward positive), and the width it acts over.
     pub prescribed: Vec<u32>,
@@ -45,6 +47,7 @@ impl Loads {
         Loads {
             gravity: [0.0, -g.unwrap_or(0.0)],
             nodal: vec![[0.0; 2]; n_nodes],
+            unit: vec![[0.0; 2]; n_nodes],
             ..Default::default()
         }
     }
@@ -102,32 +105,36 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
     }
 
     /// |dF_ext / dq| over the free dofs: the nodal force of a unit pressure
-    /// where it acts now, the measure of a load increment.
-    pub fn load_per_pressure(&self) -> f64 {
-        let mut f: Vec<(u32, [f64; 2])> = Vec::new();
-        for lp in &self.loads.points {
+    /// where it acts now, the measure of a load increment. Sums into
+    /// `loads.unit` (zero between calls) and clears it again: no allocation.
+    pub fn load_per_pressure(&mut self) -> f64 {
+        let l = &mut self.loads;
+        let is_active = &self.grid.is_active;
+        for lp in &l.points {
             for a in 0..NODES {
-                f.push((lp.nodes[a], [lp.n[a] * lp.force[0], lp.n[a] * lp.force[1]]));
+                let u = &mut l.unit[lp.nodes[a] as usize];
+                u[0] += lp.n[a] * lp.force[0];
+                u[1] += lp.n[a] * lp.force[1];
             }
         }
-        for &n in &self.loads.loaded_nodes {
-            if self.grid.is_active[n as usize] {
-                f.push((n, self.loads.nodal[n as usize]));
+        for &n in &l.loaded_nodes {
+            if is_active[n as usize] {
+                let u = &mut l.unit[n as usize];
+                u[0] += l.nodal[n as usize][0];
+                u[1] += l.nodal[n as usize][1];
             }
         }
-        f.sort_by_key(|&(n, _)| n);
+        let free = &self.grid.free;
         let mut sum2 = 0.0;
-        let mut k = 0;
-        while k < f.len() {
-            let n = f[k].0;
-            let mut t = [0.0; 2];
-            while k < f.len() && f[k].0 == n {
-                t[0] += f[k].1[0];
-                t[1] += f[k].1[1];
-                k += 1;
-            }
-            let free = self.grid.free[n as usize];
-            sum2 += (t[0] * free[0]).powi(2) + (t[1] * free[1]).powi(2);
+        let nodes = l
+            .points
+            .iter()
+            .flat_map(|lp| &lp.nodes[..NODES])
+            .chain(&l.loaded_nodes);
+        for &n in nodes {
+            let n = n as usize;
+            let t = std::mem::take(&mut l.unit[n]);
+            sum2 += (t[0] * free[n][0]).powi(2) + (t[1] * free[n][1]).powi(2);
         }
         sum2.sqrt()
     }

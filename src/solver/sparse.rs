@@ -141,6 +141,17 @@ impl Pattern {
     }
 }
 
+thread_local! {
+    static FACTORING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether this thread is inside faer's numeric LU, which allocates its
+/// supernodes' update blocks afresh each time: the one allocation in a
+/// Newton iteration once the pattern is built (for the allocation test).
+pub fn in_factorisation() -> bool {
+    FACTORING.with(|f| f.get())
+}
+
 /// Why a linear solve failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("the tangent stiffness is singular ({0})")]
@@ -180,7 +191,9 @@ impl Lu {
     pub fn factor(&mut self, p: &Pattern, values: &[f64]) -> Result<(), Singular> {
         let a = SparseColMatRef::new(p.symbolic(), values);
         self.factored = false;
-        self.symbolic
+        FACTORING.with(|f| f.set(true));
+        let out = self
+            .symbolic
             .factorize_numeric_lu(
                 &mut self.numeric,
                 a,
@@ -188,7 +201,9 @@ impl Lu {
                 MemStack::new(&mut self.work),
                 Default::default(),
             )
-            .map_err(|e| Singular(format!("{e:?}")))?;
+            .map(|_| ());
+        FACTORING.with(|f| f.set(false));
+        out.map_err(|e| Singular(format!("{e:?}")))?;
         self.factored = true;
         Ok(())
     }
