@@ -1,0 +1,218 @@
+//! The implicit scheme end to end: quadratic convergence of Newton's method
+//! on elastic-plastic steps, the Tresca collapse of an unconfined block at
+//! 2c, the footing's q_u against the explicit scheme's, and the same bits
+//! on one and two threads. (Against linear FEM: tests/fem.rs; allocation:
+//! tests/no_alloc.rs.)
+
+use mpm::case::Case;
+use mpm::runner::{RunOptions, run};
+use mpm::solver::StopReason;
+use std::path::Path;
+mod common;
+
+fn run_case(case: &Case, name: &str) -> (mpm::output::summary::Summary, std::path::PathBuf) {
+    let out = common::out_dir(name);
+    let summary = run(
+        case,
+        Path::new("case.toml"),
+        &RunOptions {
+            out: out.clone(),
+            progress: false,
+            verbose: false,
+        },
+    )
+    .unwrap();
+    (summary, out)
+}
+
+/// The `residuals` field of each row of a run's table.
+fn residuals(out: &Path) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = header.iter().position(|&h| h == "residuals").unwrap();
+    lines
+        .map(|l| {
+            l.split(',')
+                .nth(at)
+                .unwrap()
+                .split_whitespace()
+                .map(|x| x.parse().unwrap())
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn newton_converges_quadratically_on_elastic_plastic_steps() {
+    for mode in ["small", "large"] {
+        let case = Case::default_case(&[
+            "solver.scheme=implicit".into(),
+            format!("solver.mode={mode}"),
+            "load.increment=20e3".into(),
+            "load.max=500e3".into(),
+            "output.particles=false".into(),
+            "output.grid=false".into(),
+        ])
+        .unwrap();
+        let (summary, out) = run_case(&case, &format!("quadratic-{mode}"));
+        assert_eq!(summary.stop, StopReason::MaxLoad, "{mode}");
+        // Over the iterations clear of the start (|R| < 0.1) and of rounding
+        // (|R| > 1e-11): the order of convergence
+        // p = log(r[k+1] / r[k]) / log(r[k] / r[k-1]) is 2 for Newton with
+        // the consistent tangent; a tangent missing a term (the rotation of
+        // the stress, say) gives p of 1.1 to 1.3 on these steps.
+        let mut orders = Vec::new();
+        for r in residuals(&out) {
+            for k in 1..r.len().saturating_sub(1) {
+                let (a, b, c) = (r[k - 1], r[k], r[k + 1]);
+                if b < 0.1 && a < 1.0 && c > 1e-11 {
+                    orders.push((c / b).ln() / (b / a).ln());
+                }
+            }
+        }
+        assert!(
+            orders.len() >= 5,
+            "{mode}: only {} iterations in the asymptotic range",
+            orders.len()
+        );
+        let worst = orders.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert!(worst > 1.6, "{mode}: orders of convergence {orders:?}");
+        eprintln!("{mode}: {} orders, the least {worst:.2}", orders.len());
+    }
+}
+
+#[test]
+fn an_unconfined_tresca_block_collapses_at_2c() {
+    let c = 10e3;
+    let text = format!(
+        r#"
+[mesh.block]
+width = 1.0
+height = 1.0
+h = 0.25
+cells = "quad"
+footing = 1.0
+[particles]
+per_cell = 4
+[[materials]]
+group = "soil"
+model = "tresca"
+E = 10e6
+nu = 0.3
+density = 2000.0
+cohesion = {c}
+[[fixities]]
+group = "symmetry"
+x = true
+[[fixities]]
+group = "bottom"
+y = true
+[load]
+group = "footing"
+on = "nodes"
+increment = 2e3
+max = 30e3
+[solver]
+scheme = "implicit"
+mode = "small"
+"#
+    );
+    let case = Case::parse(Path::new("unconfined.toml"), &text, &[]).unwrap();
+    let (summary, _) = run_case(&case, "unconfined");
+    let q = summary.qu_convergence_kpa.unwrap() * 1e3;
+    // the last converged step is within the smallest step (1/64 of 2 kPa) below 2c
+    let least = 2.0 * c - 2e3 * case.solver.min_step_fraction;
+    assert!(
+        q >= least - 1e-6 && q <= 2.0 * c * (1.0 + 1e-9),
+        "collapse at {q} Pa, 2c = {}",
+        2.0 * c
+    );
+    assert!(
+        matches!(summary.stop, StopReason::NotConverged { .. }),
+        "{:?}",
+        summary.stop
+    );
+}
+
+#[test]
+fn one_and_two_threads_give_the_same_bits() {
+    // 6,400 particles: past the size where the loops go parallel
+    let sets = |threads: usize| {
+        vec![
+            "solver.scheme=implicit".to_string(),
+            "mesh.block.h=0.125".into(),
+            "load.increment=50e3".into(),
+            "load.max=300e3".into(),
+            "output.every=3".into(),
+            format!("solver.threads={threads}"),
+        ]
+    };
+    let read = |out: &Path, f: &str| std::fs::read(out.join(f)).unwrap();
+    let (one, out1) = run_case(&Case::default_case(&sets(1)).unwrap(), "threads-1");
+    let (two, out2) = run_case(&Case::default_case(&sets(2)).unwrap(), "threads-2");
+    assert_eq!((one.threads, two.threads), (1, 2));
+    assert!(one.particles > 4096);
+    let mut files: Vec<String> = std::fs::read_dir(&out1)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|f| f.ends_with(".vtu") || f.ends_with(".csv"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 7, "{files:?}");
+    for f in &files {
+        assert!(
+            read(&out1, f) == read(&out2, f),
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+}
+
+/// q_u/c of a case by both schemes: explicit at force and energy tolerance
+/// `tolerance`, implicit at its default.
+fn both_schemes(sets: &[&str], name: &str, tolerance: f64) -> (f64, f64) {
+    let mut explicit: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    explicit.extend(["output.particles=false".into(), "output.grid=false".into()]);
+    let mut implicit = explicit.clone();
+    explicit.extend([
+        format!("solver.force_tolerance={tolerance}"),
+        format!("solver.energy_tolerance={tolerance}"),
+    ]);
+    explicit.push("solver.max_steps_per_load_step=200000".into());
+    implicit.push("solver.scheme=implicit".into());
+    let (e, _) = run_case(
+        &Case::default_case(&explicit).unwrap(),
+        &format!("{name}-explicit"),
+    );
+    let (i, _) = run_case(
+        &Case::default_case(&implicit).unwrap(),
+        &format!("{name}-implicit"),
+    );
+    (e.qu_over_c.unwrap(), i.qu_over_c.unwrap())
+}
+
+#[test]
+fn the_default_footing_collapses_at_the_explicit_load() {
+    // ten times tighter than the default tolerance
+    let (e, i) = both_schemes(&[], "default", 1e-3);
+    assert!(
+        (i / e - 1.0).abs() < 0.005,
+        "implicit q_u/c {i} against explicit {e}"
+    );
+    eprintln!("default: explicit {e:.4}, implicit {i:.4}");
+}
+
+#[test]
+fn gmsh_quads_of_0_2_m_collapse_at_the_explicit_load() {
+    let mesh = common::root().join("meshes/footing-quad-0.2.msh");
+    let set = format!("mesh.file={}", mesh.display());
+    // explicit at its default tolerance: ten times tighter moves the
+    // default footing's q_u by under 0.2% (scripts/invariance.py), and costs
+    // minutes here; scripts/implicit.py compares at the tight one
+    let (e, i) = both_schemes(&[&set], "quad-0.2", 1e-2);
+    assert!(
+        (i / e - 1.0).abs() < 0.005,
+        "implicit q_u/c {i} against explicit {e}"
+    );
+    eprintln!("0.2 m quads: explicit {e:.4}, implicit {i:.4}");
+}
