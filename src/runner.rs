@@ -193,7 +193,7 @@ impl Job<'_> {
             steps_after_collapse: case.stop.steps_after_collapse,
             tangent_factor: case.ultimate.tangent_factor,
         };
-        let (records, stop, wall, dt) = match scheme {
+        let (records, stop, wall, dt, phases) = match scheme {
             Scheme::Explicit => {
                 let mut driver = r.driver(&solver);
                 load(&mut solver, &mut driver, &loading, &mut watch)
@@ -219,6 +219,10 @@ impl Job<'_> {
             particles_per_cell: case.particles.per_cell,
             dt,
             scheme,
+            phase_seconds: phases
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
             cohesion,
             reference: case.reference,
             qu_over_c,
@@ -263,7 +267,13 @@ fn load<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     driver: &mut D,
     loading: &loading::Loading,
     watch: &mut Watch,
-) -> std::io::Result<(Vec<StepRecord>, loading::StopReason, f64, Option<f64>)> {
+) -> std::io::Result<(
+    Vec<StepRecord>,
+    loading::StopReason,
+    f64,
+    Option<f64>,
+    Vec<(&'static str, f64)>,
+)> {
     let start = Instant::now();
     let (records, stop) = loading::run(solver, driver, loading, watch)?;
     let wall = start.elapsed().as_secs_f64();
@@ -272,5 +282,11 @@ fn load<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     let eps_p = || solver.plastic_strain();
     let view = solver.view(driver.node_velocity(), &eps_p);
     watch.folder.frame(&view, last)?;
-    Ok((records, stop, wall, driver.time_step()))
+    Ok((
+        records,
+        stop,
+        wall,
+        driver.time_step(),
+        driver.phase_seconds(),
+    ))
 }

@@ -228,61 +228,87 @@ fn faster_answers_give_the_same_ultimate_load() {
     );
 }
 
-/// Displacement control on 0.2 m quads, small strain: the reaction's
-/// plateau is Prandtl's pi + 2 for a smooth and for a rough footing, within
-/// 3%; the reaction rises with every step, steeply at first (the soil at the
-/// footing's edge yields from the first steps: the second is just short of
-/// twice the first).
+/// Displacement control on 0.2 m quads, small strain, by both schemes: the
+/// reaction rises with every step, steeply at first, to a plateau that the
+/// two schemes find within 1% of each other, above pi + 2 by the 0.2 m
+/// mesh's error (a rigid footing's edge is singular: 5 to 8% here; it was
+/// 2% low while the explicit increment went on in one time step and its
+/// shock yielded the soil).
 #[test]
-fn displacement_control_smooth_and_rough_reach_pi_plus_2() {
-    for (name, measured) in [("smooth", 5.09), ("rough", 5.27)] {
+fn displacement_control_smooth_and_rough_agree_between_schemes() {
+    for name in ["smooth", "rough"] {
         let file = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join(format!("cases/footing-displacement-{name}.toml"));
-        let case = Case::read(
-            &file,
-            &["output.particles=false".into(), "output.grid=false".into()],
-        )
-        .unwrap();
-        let out = out_dir(&format!("displacement-{name}"));
-        let s = run(
-            &case,
-            &file,
-            &RunOptions {
-                out: out.clone(),
-                progress: false,
-                verbose: false,
-            },
-        )
-        .unwrap();
-        let csv = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
-        let rows: Vec<Vec<f64>> = csv
-            .lines()
-            .skip(2)
-            .map(|l| l.split(',').filter_map(|v| v.parse().ok()).collect())
-            .collect();
-        // pressure_kpa, q_over_c, settlement_m: the first two steps are elastic
-        let (q1, s1, q2, s2) = (rows[0][1], rows[0][3], rows[1][1], rows[1][3]);
-        assert!((s2 - 2.0 * s1).abs() < 1e-12, "settlement steps {s1}, {s2}");
-        assert!(
-            q1 > 0.0 && q2 / q1 > 1.9 && q2 / q1 <= 2.0,
-            "{name}: first reactions {q1}, {q2} kPa"
-        );
-        // each step is solved to 1% of an increment's force, the first's
-        for w in rows.windows(2) {
+        let mut found = Vec::new();
+        for scheme in ["explicit", "implicit"] {
+            let case = Case::read(
+                &file,
+                &[
+                    "output.particles=false".into(),
+                    "output.grid=false".into(),
+                    format!("solver.scheme={scheme}"),
+                ],
+            )
+            .unwrap();
+            let out = out_dir(&format!("displacement-{name}-{scheme}"));
+            let s = run(
+                &case,
+                &file,
+                &RunOptions {
+                    out: out.clone(),
+                    progress: false,
+                    verbose: false,
+                },
+            )
+            .unwrap();
+            let csv = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
+            let rows: Vec<Vec<f64>> = csv
+                .lines()
+                .skip(2)
+                .map(|l| {
+                    l.split(',')
+                        .take(8)
+                        .filter_map(|v| v.parse().ok())
+                        .collect()
+                })
+                .collect();
+            // pressure_kpa, q_over_c, settlement_m: the soil at the footing's
+            // edge yields from the first steps, so the second is just short of
+            // twice the first (to the explicit tolerance of 1%)
+            let (q1, s1, q2, s2) = (rows[0][1], rows[0][3], rows[1][1], rows[1][3]);
+            assert!((s2 - 2.0 * s1).abs() < 1e-12, "settlement steps {s1}, {s2}");
             assert!(
-                w[1][1] >= w[0][1] - 0.01 * q1,
-                "{name}: the reaction fell: {w:?}"
+                q1 > 0.0 && q2 / q1 > 1.8 && q2 / q1 < 2.01,
+                "{name}, {scheme}: first reactions {q1}, {q2} kPa"
             );
+            // each step to its tolerance: explicit's 1% of the force (the
+            // reaction wanders by about 1% of its plateau), Newton's 1e-8
+            let slack = if scheme == "explicit" {
+                0.01 * rows[rows.len() - 1][1]
+            } else {
+                1e-6 * q1
+            };
+            for w in rows.windows(2) {
+                assert!(
+                    w[1][1] >= w[0][1] - slack,
+                    "{name}, {scheme}: the reaction fell: {w:?}"
+                );
+            }
+            let end = s.qu_convergence_over_c.expect("a reaction at the end");
+            let plateau = s.qu_over_c.expect("a plateau");
+            for q in [end, plateau] {
+                assert!(
+                    q > PI_PLUS_2 && q < 1.1 * PI_PLUS_2,
+                    "{name}, {scheme}: q/c = {q}"
+                );
+            }
+            assert!(plateau <= end && s.qu_settlement_m.unwrap() < 0.05);
+            found.push((plateau, end));
         }
-        let end = s.qu_convergence_over_c.expect("a reaction at the end");
-        let plateau = s.qu_over_c.expect("a plateau");
-        for q in [end, plateau] {
-            assert!((q / PI_PLUS_2 - 1.0).abs() < 0.03, "{name}: q/c = {q}");
-        }
+        let ((pe, ee), (pi, ei)) = (found[0], found[1]);
         assert!(
-            (end - measured).abs() < 0.01,
-            "{name}: {end}, measured {measured}"
+            (pe / pi - 1.0).abs() < 0.01 && (ee / ei - 1.0).abs() < 0.01,
+            "{name}: explicit {pe}, {ee}; implicit {pi}, {ei}"
         );
-        assert!(plateau <= end && s.qu_settlement_m.unwrap() < 0.05);
     }
 }

@@ -18,6 +18,10 @@ pub struct Summary {
     pub dt: Option<f64>,
     /// "explicit" or "implicit".
     pub scheme: crate::case::Scheme,
+    /// Implicit: seconds in the stress update (with the residual),
+    /// assembly, factorisation, solve and the rest.
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub phase_seconds: std::collections::BTreeMap<String, f64>,
     /// The c of q/c: the undrained strength of the first Tresca material.
     pub cohesion: Option<f64>,
     /// The closed form the case names.

@@ -69,6 +69,11 @@ pub trait Driver<M: Material, const NODES: usize> {
     fn residuals(&self) -> &[f64] {
         &[]
     }
+
+    /// Seconds spent in each part of the work, where the driver times it.
+    fn phase_seconds(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
 }
 
 /// What the errors of a stage are measured against.
@@ -138,7 +143,8 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
             // the force of a settlement increment is the elastic reaction
             // to it, measured on the first (reference) step
             Stage::Settlement { from, to, .. } => {
-                e.pending_settlement = to - from;
+                e.ramp_steps = super::explicit::shear_transit_steps(s, e.dt);
+                e.pending_settlement = (to - from) / e.ramp_steps as f64;
                 self.reaction_per_settlement * (to - from).abs()
             }
             Stage::Gravity => f64::NAN,
@@ -178,9 +184,9 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
                 force_error: fe,
                 energy_error: ee,
             };
-            // a settlement increment enters at the end of the first step:
-            // its out-of-balance force shows from the second on
-            if fe < ftol && ee < etol && !(settling && k < 2) {
+            // a settlement increment enters over the ramp: equilibrium
+            // counts once it is all on
+            if fe < ftol && ee < etol && !(settling && e.ramp_steps > 0) {
                 if let Stage::Settlement {
                     from,
                     to,

@@ -63,8 +63,13 @@ pub struct Explicit {
     pub w_ext: f64,
     /// Seconds per phase, when asked for (`mpm bench`).
     pub timing: Option<PhaseTimes>,
-    /// A settlement increment the next step gives the prescribed nodes, m.
+    /// Displacement control: the settlement each of the next
+    /// `ramp_steps` steps gives the prescribed nodes, m. An increment put
+    /// on in one step strains the cells next to the nodes alone, far past
+    /// the static strain, and the shock yields them: the answer then
+    /// depended on the increment (0.5 mm steps gave a reaction 13% low).
     pub pending_settlement: f64,
+    pub ramp_steps: usize,
     /// The grid's rebuild count these arrays were last cleared for.
     rebuilds: u64,
 }
@@ -101,6 +106,30 @@ pub fn critical_time_step<M: Material>(
     courant * h / cd
 }
 
+/// Time steps for the slowest (shear) wave to cross the material's height
+/// four times, about the period of the lowest mode: ramped over that, a
+/// prescribed increment reaches the whole body instead of shocking the cells
+/// next to it (over one crossing the 0.5 mm step was still 2% low).
+pub fn shear_transit_steps<M: Material, const NODES: usize>(
+    s: &Solver<M, NODES>,
+    dt: f64,
+) -> usize {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &n in &s.grid.active {
+        let y = s.mesh.nodes[n as usize][1];
+        lo = lo.min(y);
+        hi = hi.max(y);
+    }
+    let p = &s.particles;
+    let mut cs = f64::INFINITY;
+    for (i, m) in s.materials.iter().enumerate() {
+        if let Some(k) = p.material.iter().position(|&mat| mat as usize == i) {
+            cs = cs.min((m.elastic().g * p.volume[k] / p.mass[k]).sqrt());
+        }
+    }
+    (4.0 * (hi - lo) / (cs * dt)).ceil().max(1.0) as usize
+}
+
 impl Explicit {
     /// The integrator for `s`, with a time step at Courant number `courant`.
     pub fn new<M: Material, const NODES: usize>(
@@ -131,6 +160,7 @@ impl Explicit {
             w_ext: 0.0,
             timing: None,
             pending_settlement: 0.0,
+            ramp_steps: 0,
             rebuilds: s.grid.rebuilds,
         }
     }
@@ -425,9 +455,10 @@ impl Explicit {
         });
         self.e_kin = ek;
         self.w_ext += work;
-        if self.pending_settlement != 0.0 {
-            // displacement control: the increment in one step, then held
-            let d = std::mem::take(&mut self.pending_settlement);
+        if self.ramp_steps > 0 {
+            // displacement control: the increment spread over the ramp, then held
+            self.ramp_steps -= 1;
+            let d = self.pending_settlement;
             for &n in &s.loads.prescribed {
                 let n = n as usize;
                 if g.is_active[n] {

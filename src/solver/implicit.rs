@@ -46,15 +46,17 @@ impl Default for NewtonSettings {
     }
 }
 
-/// Seconds spent in each part of the Newton iterations, when timing is on.
+/// Seconds spent in each part of the Newton iterations.
 #[derive(Clone, Debug, Default)]
 pub struct NewtonTimes {
-    /// Strains, EVS, the stress update with its tangent, internal force.
+    /// Strains, EVS, the stress update with its tangent, internal force,
+    /// the residual (the line search's evaluations too).
     pub stress: f64,
     pub assembly: f64,
     pub factor: f64,
     pub solve: f64,
-    /// Patterns and symbolic analyses, mass and loads, moving the particles.
+    /// Patterns and symbolic analyses, mass and loads, moving the particles
+    /// and finding their cells.
     pub other: f64,
 }
 
@@ -100,7 +102,8 @@ impl<M: Material> Newton<M> {
             lu: None,
             evs: EvsLinear::default(),
             residuals: Vec::with_capacity(settings.max_iterations + 1),
-            timing: None,
+            // a few clock reads per iteration of milliseconds: always on
+            timing: Some(NewtonTimes::default()),
         }
     }
 
@@ -516,8 +519,9 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
             _ => 0.0,
         };
         self.begin(s, settlement);
-        let mut r = self.evaluate(s);
         self.lap(&mut clock, |t| &mut t.other);
+        let mut r = self.evaluate(s);
+        self.lap(&mut clock, |t| &mut t.stress);
         // the force of what the stage changed
         let reference = match stage {
             Stage::Load { from, to, .. } => (to - from).abs() * s.load_per_pressure(),
@@ -572,6 +576,18 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
 
     fn residuals(&self) -> &[f64] {
         &self.residuals
+    }
+
+    fn phase_seconds(&self) -> Vec<(&'static str, f64)> {
+        self.timing.as_ref().map_or(Vec::new(), |t| {
+            vec![
+                ("stress", t.stress),
+                ("assembly", t.assembly),
+                ("factorisation", t.factor),
+                ("solve", t.solve),
+                ("other", t.other),
+            ]
+        })
     }
 }
 
