@@ -193,7 +193,13 @@ impl Job<'_> {
             steps_after_collapse: case.stop.steps_after_collapse,
             tangent_factor: case.ultimate.tangent_factor,
         };
-        let (records, stop, wall, dt, phases) = match scheme {
+        let Loaded {
+            records,
+            stop,
+            wall,
+            dt,
+            phases,
+        } = match scheme {
             Scheme::Explicit => {
                 let mut driver = r.driver(&solver);
                 load(&mut solver, &mut driver, &loading, &mut watch)
@@ -260,6 +266,18 @@ impl Job<'_> {
     }
 }
 
+/// What a loading gave.
+struct Loaded {
+    records: Vec<StepRecord>,
+    stop: loading::StopReason,
+    /// Seconds.
+    wall: f64,
+    /// The explicit time step.
+    dt: Option<f64>,
+    /// The driver's time by phase.
+    phases: Vec<(&'static str, f64)>,
+}
+
 /// The loading with `driver`, and the last frame, whatever stopped it:
 /// the records, why it stopped, the wall time and the time step if any.
 fn load<M: Material, const NODES: usize, D: Driver<M, NODES>>(
@@ -267,13 +285,7 @@ fn load<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     driver: &mut D,
     loading: &loading::Loading,
     watch: &mut Watch,
-) -> std::io::Result<(
-    Vec<StepRecord>,
-    loading::StopReason,
-    f64,
-    Option<f64>,
-    Vec<(&'static str, f64)>,
-)> {
+) -> std::io::Result<Loaded> {
     let start = Instant::now();
     let (records, stop) = loading::run(solver, driver, loading, watch)?;
     let wall = start.elapsed().as_secs_f64();
@@ -282,11 +294,11 @@ fn load<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     let eps_p = || solver.plastic_strain();
     let view = solver.view(driver.node_velocity(), &eps_p);
     watch.folder.frame(&view, last)?;
-    Ok((
+    Ok(Loaded {
         records,
         stop,
         wall,
-        driver.time_step(),
-        driver.phase_seconds(),
-    ))
+        dt: driver.time_step(),
+        phases: driver.phase_seconds(),
+    })
 }
