@@ -53,6 +53,7 @@ def main():
     for m in a.meshes:
         sets = ["output.particles=false", "output.grid=false"]
         if m != "default":
+            os.makedirs(os.path.join(a.out, "meshes"), exist_ok=True)
             path = make_meshes.make("quad", float(m), os.path.join(a.out, "meshes"))
             sets.append(f"mesh.file={os.path.abspath(path)}")
         label = "default (0.5 m)" if m == "default" else f"{m} m Gmsh quads"
