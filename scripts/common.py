@@ -53,9 +53,19 @@ def run(name, out_dir, case=None, sets=(), threads=1):
     else:
         s = {}
     s["name"], s["out"], s["wall"], s["returncode"] = name, out, wall, r.returncode
-    if r.returncode != 0 or not s.get("qu_over_c"):
+    if r.returncode != 0 or not answer(s):
         s["failure"] = (r.stderr.strip().splitlines() or ["no ultimate load reached"])[-1]
     return s
+
+
+def answer(s):
+    """A run's q_u/c: the tangent one; for the implicit scheme, whose steps
+    are cut near the collapse, the last step converged at the smallest size
+    where the tangent was not reached (the collapse came in under a step)."""
+    q = s.get("qu_over_c")
+    if not q and s.get("scheme") == "implicit":
+        q = s.get("qu_convergence_over_c")
+    return q
 
 
 def run_all(jobs, specs):
@@ -67,7 +77,7 @@ def run_all(jobs, specs):
         name, out_dir, case, sets = specs[k]
         print(f"[{k + 1}/{len(specs)}] {name} ...", flush=True)
         r = run(name, out_dir, case, sets, threads)
-        q = r.get("qu_over_c")
+        q = answer(r)
         msg = f"q_u/c = {q:.4f} ({100 * (q / PI2 - 1):+.2f}%)" if q else f"FAILED: {r.get('failure')}"
         print(f"[{k + 1}/{len(specs)}] {name}: {msg}, {r['wall']:.1f} s", flush=True)
         results[k] = r
@@ -122,8 +132,8 @@ def write_csv(path, rows, fields):
 
 def describe(r):
     """The table fields of a run."""
-    q = r.get("qu_over_c")
-    steps = r.get("time_steps")
+    q = answer(r)
+    steps = r.get("time_steps") or r.get("newton_iterations")
     return {
         "particles": r.get("particles", ""),
         "qu_over_c": f"{q:.4f}" if q else "",
@@ -131,5 +141,5 @@ def describe(r):
         "wall_s": f"{r['wall']:.2f}",
         "time_steps": steps if steps is not None else "",
         "particle_steps_per_s": f"{r['particle_steps_per_second']:.3e}" if r.get("particle_steps_per_second") else "",
-        "status": r.get("failure", "ok"),
+        "status": r.get("failure") or ("ok" if r.get("qu_over_c") else "ok (last converged step)"),
     }

@@ -34,6 +34,8 @@ def main():
     ap.add_argument("--no-evs", action="store_true")
     ap.add_argument("--set", action="append", default=[], help="more case overrides, key=value")
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--compare", metavar="DIR", help="another study's folder (its refine.csv), drawn dashed in refine.png")
+    ap.add_argument("--label", default=None, help="this study's name in the plot (default: the scheme)")
     ap.add_argument("--out", default=os.path.join(common.ROOT, "results", "refine"))
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -106,17 +108,34 @@ def richardson(three):
     return f"{where}: observed order {p:.2f}, q_u/c(h -> 0) = {q0:.3f} ({100 * (q0 / common.PI2 - 1):+.2f}% against pi + 2)"
 
 
+def scheme_of(sets):
+    return "implicit" if "solver.scheme=implicit" in sets else "explicit"
+
+
 def plot_error(rows, path, a):
+    import csv
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=110)
+    label = a.label or scheme_of(a.set)
+    if a.compare:
+        other = list(csv.DictReader(open(os.path.join(a.compare, "refine.csv"))))
+        for cells, marker in (("quad", "s"), ("tri", "^")):
+            ok = [r for r in other if r["cell_type"] == cells and r.get("qu_over_c")]
+            if ok:
+                t = [float(r["wall_s"]) for r in ok]
+                e = [abs(float(r["error"])) for r in ok]
+                name = os.path.basename(os.path.normpath(a.compare))
+                ax.loglog(t, e, marker=marker, ls="--", alpha=0.7, label=f"{cells}, {name}")
+                for r, x, y in zip(ok, t, e):
+                    ax.annotate(f"{float(r['cell_size']):g}", (x, y), textcoords="offset points", xytext=(4, -8), fontsize=6, alpha=0.7)
     for cells, marker in (("quad", "s"), ("tri", "^")):
         ok = [r for r in rows if r["cell_type"] == cells and r.get("qu_over_c")]
         if ok:
             t = [float(r["wall_s"]) for r in ok]
             e = [abs(float(r["error"])) for r in ok]
-            ax.loglog(t, e, marker=marker, label=f"{cells}")
+            ax.loglog(t, e, marker=marker, label=f"{cells}, {label}")
             for r, x, y in zip(ok, t, e):
                 ax.annotate(f"{r['cell_size']:g} m", (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
         bad = [r for r in rows if r["cell_type"] == cells and not r.get("qu_over_c")]
@@ -125,8 +144,8 @@ def plot_error(rows, path, a):
     ax.set_xlabel("wall time (s)")
     ax.set_ylabel("|q_u/c − (π + 2)| / (π + 2)")
     ax.set_title(f"run time against error ({a.mode}, {a.ppc} per cell)")
+    ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
-    ax.legend()
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
