@@ -35,6 +35,7 @@ def main():
     ap.add_argument("--set", action="append", default=[], help="more case overrides, key=value")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--compare", metavar="DIR", help="another study's folder (its refine.csv), drawn dashed in refine.png")
+    ap.add_argument("--compare-label", default="explicit", help="the other study's name in the plot")
     ap.add_argument("--label", default=None, help="this study's name in the plot (default: the scheme)")
     ap.add_argument("--out", default=os.path.join(common.ROOT, "results", "refine"))
     a = ap.parse_args()
@@ -126,7 +127,7 @@ def plot_error(rows, path, a):
             if ok:
                 t = [float(r["wall_s"]) for r in ok]
                 e = [abs(float(r["error"])) for r in ok]
-                name = os.path.basename(os.path.normpath(a.compare))
+                name = a.compare_label
                 ax.loglog(t, e, marker=marker, ls="--", alpha=0.7, label=f"{cells}, {name}")
                 for r, x, y in zip(ok, t, e):
                     ax.annotate(f"{float(r['cell_size']):g}", (x, y), textcoords="offset points", xytext=(4, -8), fontsize=6, alpha=0.7)

@@ -245,7 +245,12 @@ impl Job<'_> {
             newton_iterations: records.iter().map(|r| r.newton_iterations as u64).sum(),
             particle_reorders: solver.reorder.count,
             wall_seconds: wall,
-            particle_steps_per_second: steps as f64 * solver.particles.len() as f64 / compute,
+            // a time step's measure: none for Newton iterations
+            particle_steps_per_second: if scheme == Scheme::Explicit {
+                steps as f64 * solver.particles.len() as f64 / compute
+            } else {
+                0.0
+            },
             output_seconds: folder.write_seconds,
             stop,
             threads: rayon::current_num_threads(),

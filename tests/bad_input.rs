@@ -258,7 +258,7 @@ fn bad_case_files() {
         (
             "unknown-key.toml",
             base.replace("[solver]", "[solver]\ntolerance = 0.01"),
-            vec!["line", "unknown field `tolerance`"],
+            vec!["line 5", "unknown field `tolerance`"],
         ),
         (
             "wrong-type.toml",
@@ -431,4 +431,54 @@ fn missing_files_and_unwritable_folders() {
         &["plot", d.to_str().unwrap()],
         &["load_displacement.csv", "cannot read"],
     );
+}
+
+/// The implicit scheme on a body nothing holds: its tangent is singular,
+/// which is said as such, with what to check, not as a step that did not
+/// converge.
+#[test]
+fn an_unheld_body_is_refused_by_the_implicit_scheme() {
+    let dir = tmp();
+    let case = dir.join("unheld.toml");
+    std::fs::write(
+        &case,
+        r#"
+[mesh.block]
+width = 1.0
+height = 1.0
+h = 0.5
+cells = "quad"
+footing = 0.5
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 10e6
+nu = 0.3
+density = 2000.0
+[gravity]
+enabled = true
+initial_stress = "none"
+[solver]
+scheme = "implicit"
+mode = "small"
+"#,
+    )
+    .unwrap();
+    let out = dir.join("unheld-out");
+    refused(
+        &[
+            "run",
+            "-q",
+            case.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[
+            "unheld.toml",
+            "singular in the self-weight",
+            "check that the fixities",
+        ],
+    );
+    // what was written so far stays: the table, the frame, the summary
+    assert!(out.join("summary.json").exists());
 }

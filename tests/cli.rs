@@ -372,3 +372,46 @@ fn suspicious_meshes_are_warned_about_once_by_every_command() {
         "{text}"
     );
 }
+
+/// `--verbose` with the implicit scheme: every load step on its line, and
+/// the residual after each Newton iteration, as the table has them.
+#[test]
+fn verbose_prints_the_newton_residuals() {
+    let out = tmp("verbose");
+    let o = mpm(&[
+        "run",
+        "--verbose",
+        "--set",
+        "solver.scheme=implicit",
+        "--set",
+        "load.increment=100e3",
+        "--set",
+        "load.max=300e3",
+        "--set",
+        "output.particles=false",
+        "--set",
+        "output.grid=false",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    for k in 1..=3 {
+        assert!(err.contains(&format!("load step    {k}/3")), "{err}");
+    }
+    // the last step is plastic: several iterations, down to 1e-8 and below
+    let table = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
+    let last: Vec<&str> = table.lines().last().unwrap().split(',').collect();
+    let residuals: Vec<&str> = last[10].split_whitespace().collect();
+    assert!(residuals.len() >= 3, "{table}");
+    for (i, r) in residuals.iter().enumerate() {
+        assert!(
+            err.contains(&format!("iteration {i:>2}  {r}")),
+            "{r} not in: {err}"
+        );
+    }
+    assert!(residuals.last().unwrap().parse::<f64>().unwrap() < 1e-8);
+    // quiet and verbose are one or the other
+    let both = mpm(&["run", "-q", "--verbose"]);
+    assert_eq!(both.status.code(), Some(2));
+}

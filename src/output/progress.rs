@@ -48,7 +48,7 @@ impl Progress {
             self.planned_steps,
             r.pressure / 1e3,
             r.settlement,
-            if r.newton_iterations > 0 {
+            if !r.residuals.is_empty() {
                 format!("{:>3} iterations", r.newton_iterations)
             } else {
                 format!("{:>6} steps", r.time_steps)

@@ -82,6 +82,10 @@ pub struct Newton<M: Material> {
     /// (the first before any).
     pub residuals: Vec<f64>,
     pub timing: Option<NewtonTimes>,
+    /// The last stage met a tangent it could not factor.
+    singular: bool,
+    /// Stages converged so far.
+    stages: usize,
 }
 
 impl<M: Material> Newton<M> {
@@ -104,6 +108,8 @@ impl<M: Material> Newton<M> {
             residuals: Vec::with_capacity(settings.max_iterations + 1),
             // a few clock reads per iteration of milliseconds: always on
             timing: Some(NewtonTimes::default()),
+            singular: false,
+            stages: 0,
         }
     }
 
@@ -438,14 +444,25 @@ impl<M: Material> Newton<M> {
     ) -> Option<f64> {
         self.assemble(s);
         self.lap(clock, |t| &mut t.assembly);
-        let lu = self.lu.as_mut()?;
-        lu.factor(&self.pattern, &self.values).ok()?;
+        let Some(lu) = self.lu.as_mut() else {
+            self.singular = true;
+            return None;
+        };
+        if lu.factor(&self.pattern, &self.values).is_err() {
+            self.singular = true;
+            return None;
+        }
         self.lap(clock, |t| &mut t.factor);
         self.gather_residual(s);
         self.delta.copy_from_slice(&self.residual);
         self.lu.as_mut()?.solve(&mut self.delta);
         self.lap(clock, |t| &mut t.solve);
-        if !self.delta.iter().all(|x| x.is_finite()) {
+        // a correction past the mesh's size: the tangent is singular to
+        // rounding (an unheld body, or a mechanism at collapse)
+        let b = s.mesh.bounding_box();
+        let size = (b[2] - b[0]).hypot(b[3] - b[1]);
+        if !self.delta.iter().all(|x| x.abs() < size) {
+            self.singular = true;
             return None;
         }
         for &n in &s.grid.active {
@@ -536,6 +553,7 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
         };
         self.residuals.clear();
         self.residuals.push(r / reference);
+        self.singular = false;
         let mut it = 0;
         let converged = loop {
             if r <= self.settings.tolerance * reference {
@@ -563,8 +581,20 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
         };
         if converged {
             self.commit(s, it)?;
+            self.stages += 1;
         } else {
             self.rollback(s);
+            // singular before any stage converged: nothing holds the body
+            // (near a collapse the tangent may be singular too: then the
+            // step is cut)
+            if self.singular && self.stages == 0 {
+                let stage = match stage {
+                    Stage::Gravity => "the self-weight",
+                    Stage::Load { .. } => "the first load step",
+                    Stage::Settlement { .. } => "the first settlement step",
+                };
+                return Err(SolveError::Singular { stage });
+            }
         }
         self.lap(&mut clock, |t| &mut t.other);
         Ok(out)

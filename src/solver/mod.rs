@@ -49,6 +49,11 @@ pub enum SolveError {
         x: [f64; 2],
         step: u64,
     },
+    /// The implicit tangent could not be factored in the first stage.
+    #[error(
+        "the tangent stiffness is singular in {stage}: the material can move without straining; check that the fixities hold every body"
+    )]
+    Singular { stage: &'static str },
     /// NaN, infinity or a velocity past physical sense.
     #[error("numerical blow-up in time step {step}: {what}")]
     Blowup { step: u64, what: String },
