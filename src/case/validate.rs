@@ -203,25 +203,19 @@ impl Case {
         for (k, v) in [
             ("force_tolerance", s.force_tolerance),
             ("energy_tolerance", s.energy_tolerance),
+            ("newton_tolerance", s.newton_tolerance),
         ] {
             if !(v > 0.0 && v < 1.0) {
                 return bad(&key("solver", k), format!("{k} = {v} must be in (0, 1)"));
             }
         }
-        if !(s.newton_tolerance > 0.0 && s.newton_tolerance < 1.0) {
-            return bad(
-                &key("solver", "newton_tolerance"),
-                format!(
-                    "newton_tolerance = {} must be in (0, 1)",
-                    s.newton_tolerance
-                ),
-            );
-        }
-        if s.max_iterations == 0 {
-            return bad(
-                &key("solver", "max_iterations"),
-                "must be at least 1".into(),
-            );
+        for (k, v) in [
+            ("max_iterations", s.max_iterations),
+            ("max_steps_per_load_step", s.max_steps_per_load_step),
+        ] {
+            if v == 0 {
+                return bad(&key("solver", k), "must be at least 1".into());
+            }
         }
         if !(s.min_step_fraction > 0.0 && s.min_step_fraction <= 1.0) {
             return bad(
@@ -230,12 +224,6 @@ impl Case {
                     "min_step_fraction = {} must be in (0, 1]",
                     s.min_step_fraction
                 ),
-            );
-        }
-        if s.max_steps_per_load_step == 0 {
-            return bad(
-                &key("solver", "max_steps_per_load_step"),
-                "must be at least 1".into(),
             );
         }
         if let Some(l) = &self.load {

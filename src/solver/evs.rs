@@ -245,16 +245,20 @@ mod tests {
     use crate::mesh::CellKind;
     use crate::mesh::block::Block;
 
+    fn block(cells: CellKind) -> Mesh {
+        Block {
+            cells,
+            h: 1.0,
+            ..Default::default()
+        }
+        .mesh()
+        .unwrap()
+    }
+
     #[test]
     fn a_uniform_volumetric_strain_is_unchanged() {
         for cells in [CellKind::Quad4, CellKind::Tri3] {
-            let mesh = Block {
-                cells,
-                h: 1.0,
-                ..Default::default()
-            }
-            .mesh()
-            .unwrap();
+            let mesh = block(cells);
             let n = mesh.n_cells();
             let cell: Vec<u32> = (0..n as u32).flat_map(|c| [c, c]).collect();
             let volume = vec![0.3; 2 * n];
@@ -313,13 +317,7 @@ mod tests {
     fn the_linearisation_gives_what_apply_does() {
         use crate::solver::locate;
         for cells in [CellKind::Quad4, CellKind::Tri3] {
-            let mesh = Block {
-                cells,
-                h: 1.0,
-                ..Default::default()
-            }
-            .mesh()
-            .unwrap();
+            let mesh = block(cells);
             // two particles in most cells, at uneven places; some cells empty
             let mut cell = Vec::new();
             let mut xi = Vec::new();

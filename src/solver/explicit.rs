@@ -187,15 +187,7 @@ impl Explicit {
         self.update_velocities(s)?;
         s.strain_increments();
         lap(|t| &mut t.g2p, &mut self.timing);
-        if s.formulation.evs {
-            s.evs.apply(
-                &s.mesh,
-                &s.layout,
-                &s.grid.active,
-                &s.particles.volume,
-                &mut s.de,
-            );
-        }
+        s.smooth_volumetric_strain();
         s.update_stress();
         lap(|t| &mut t.stress, &mut self.timing);
         s.update_positions()?;

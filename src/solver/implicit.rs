@@ -207,15 +207,7 @@ impl<M: Material> Newton<M> {
     /// with their tangents, the internal force.
     fn evaluate<const NODES: usize>(&mut self, s: &mut Solver<M, NODES>) -> f64 {
         s.strain_increments();
-        if s.formulation.evs {
-            s.evs.apply(
-                &s.mesh,
-                &s.layout,
-                &s.grid.active,
-                &s.particles.volume,
-                &mut s.de,
-            );
-        }
+        s.smooth_volumetric_strain();
         self.stress_and_tangent(s);
         internal_force(s);
         let g = &s.grid;

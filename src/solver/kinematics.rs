@@ -14,6 +14,12 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
     /// Strain, EVS and stress from `grid.du` (Eq. 16-19).
     pub fn strain_and_stress(&mut self) {
         self.strain_increments();
+        self.smooth_volumetric_strain();
+        self.update_stress();
+    }
+
+    /// Eq. 17-19, where the formulation has EVS.
+    pub fn smooth_volumetric_strain(&mut self) {
         if self.formulation.evs {
             self.evs.apply(
                 &self.mesh,
@@ -23,7 +29,6 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
                 &mut self.de,
             );
         }
-        self.update_stress();
     }
 
     /// de_p = B_p du and the spin w = (d du_x/dy - d du_y/dx) / 2.
