@@ -22,6 +22,7 @@ pub mod material;
 pub mod mesh;
 pub mod output;
 pub mod particles;
+pub mod random_field;
 pub mod runner;
 pub mod seed;
 pub mod shape;

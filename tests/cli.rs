@@ -242,14 +242,22 @@ fn a_closed_pipe_ends_output_quietly() {
     use std::os::unix::process::ExitStatusExt;
     use std::process::Stdio;
     let f = root().join("meshes/footing-quad-0.2.msh");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mpm"))
+    use std::os::fd::FromRawFd;
+    // a pipe whose reader is gone before mpm starts: its first write fails
+    // (a reader closed while mpm runs raced mpm's write on a loaded machine)
+    let mut fds = [0; 2];
+    // SAFETY: pipe writes two new descriptors into the array it is given.
+    assert_eq!(unsafe { libc::pipe(fds.as_mut_ptr()) }, 0);
+    // SAFETY: fds[0] is the read end just made, closed once here.
+    unsafe { libc::close(fds[0]) };
+    // SAFETY: fds[1] is the write end just made, owned by this Stdio alone.
+    let write_end = unsafe { Stdio::from_raw_fd(fds[1]) };
+    let child = Command::new(env!("CARGO_BIN_EXE_mpm"))
         .args(["mesh", f.to_str().unwrap(), "--json"])
-        .stdout(Stdio::piped())
+        .stdout(write_end)
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // the reader goes away while mpm is still reading the mesh
-    drop(child.stdout.take());
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("panicked"), "{err}");
