@@ -296,8 +296,8 @@ fn load<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     let wall = start.elapsed().as_secs_f64();
     watch.folder.progress.finish();
     let last = records.last().map_or(0, |r| r.load_step);
-    let eps_p = || solver.plastic_strain();
-    let view = solver.view(driver.node_velocity(), &eps_p);
+    let (eps_p, c) = (|| solver.plastic_strain(), || solver.strengths());
+    let view = solver.view(driver.node_velocity(), &eps_p, &c);
     watch.folder.frame(&view, last)?;
     Ok(Loaded {
         records,

@@ -49,6 +49,30 @@ pub struct Case {
     pub monitor: Monitor,
     #[serde(default)]
     pub output: OutputOptions,
+    /// A lognormal random field of a material's strength.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random_field: Option<RandomFieldOptions>,
+}
+
+/// `[random_field]`: the strength (Tresca's c) of the material of `group`
+/// as a lognormal field whose mean is the material's `cohesion`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomFieldOptions {
+    /// The 2D group of the material.
+    pub group: String,
+    /// Coefficient of variation of c (0: uniform).
+    pub cov: f64,
+    /// Scales of fluctuation [theta_x, theta_y], m; `inf` for none.
+    pub theta: [f64; 2],
+    #[serde(default = "markov")]
+    pub correlation: crate::random_field::Correlation,
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn markov() -> crate::random_field::Correlation {
+    crate::random_field::Correlation::Markov
 }
 
 /// A Gmsh file (relative to the case file) or the built-in block.
@@ -293,6 +317,7 @@ pub const PARTICLE_FIELDS: &[&str] = &[
     "eps_p",
     "mean_stress",
     "deviatoric_stress",
+    "cohesion",
     "volume",
     "mass",
     "cell",

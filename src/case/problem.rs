@@ -6,6 +6,7 @@ use super::{Case, Scheme};
 use crate::error::InputError;
 use crate::material::{AnyModel, Material};
 use crate::mesh::{CellKind, Mesh, gmsh};
+use crate::random_field;
 use crate::seed;
 use crate::solver::{
     Criterion, Driven, DynamicRelaxation, Explicit, Formulation, Gravity, Loading, Mode,
@@ -195,7 +196,51 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
         .iter()
         .map(|m| m.model.build().expect("validated with the case"))
         .collect();
+    let strength = case.random_field.as_ref().map(|r| {
+        let which = case
+            .materials
+            .iter()
+            .position(|m| m.group == r.group)
+            .expect("validated with the case") as u16;
+        let mine: Vec<usize> = (0..particles.len())
+            .filter(|&i| particles.material[i] == which)
+            .collect();
+        let x: Vec<[f64; 2]> = mine.iter().map(|&i| particles.x[i]).collect();
+        let v: Vec<f64> = mine.iter().map(|&i| particles.volume[i]).collect();
+        let field = random_field::Lognormal {
+            cov: r.cov,
+            theta: r.theta,
+            correlation: r.correlation,
+            seed: r.seed,
+        };
+        let mut f = vec![1.0; particles.len()];
+        for (&i, c) in mine
+            .iter()
+            .zip(random_field::lognormal_factors(&x, &v, &field))
+        {
+            f[i] = c;
+        }
+        f
+    });
+    if let Some(r) = &case.random_field {
+        let which = case
+            .materials
+            .iter()
+            .position(|m| m.group == r.group)
+            .unwrap_or(0);
+        if materials[which].strength(&Default::default()).is_none() {
+            return Err(bad(
+                "random_field.group",
+                format!(
+                    "the material of {:?} is {:?}, which has no strength to vary",
+                    r.group,
+                    case.materials[which].model.name()
+                ),
+            ));
+        }
+    }
     let mut problem = Problem::new(mesh, particles, materials);
+    problem.strength = strength;
     for (nodes, x, y) in fixities {
         problem.fix(&nodes, x, y);
     }

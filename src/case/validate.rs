@@ -226,6 +226,29 @@ impl Case {
                 ),
             );
         }
+        if let Some(r) = &self.random_field {
+            if !(r.cov >= 0.0 && r.cov.is_finite()) {
+                return bad(
+                    &key("random_field", "cov"),
+                    format!("cov = {} must be 0 or more", r.cov),
+                );
+            }
+            if !r.theta.iter().all(|&t| t > 0.0) {
+                return bad(
+                    &key("random_field", "theta"),
+                    format!(
+                        "theta = {:?} must be positive (inf for no variation)",
+                        r.theta
+                    ),
+                );
+            }
+            if !self.materials.iter().any(|m| m.group == r.group) {
+                return bad(
+                    &key("random_field", "group"),
+                    format!("{:?} is not the group of any of the [[materials]]", r.group),
+                );
+            }
+        }
         if let Some(l) = &self.load {
             if !(l.increment > 0.0 && l.increment.is_finite()) {
                 return bad(

@@ -46,6 +46,17 @@ pub trait Material: Send + Sync + Clone + std::fmt::Debug {
     fn plastic_strain(_state: &Self::State) -> f64 {
         0.0
     }
+
+    /// Multiply this particle's strength (Tresca: its undrained c) by
+    /// `factor`, for a random field; false where the model has none.
+    fn scale_strength(&self, _state: &mut Self::State, _factor: f64) -> bool {
+        false
+    }
+
+    /// This particle's strength, Pa, where the model has one.
+    fn strength(&self, _state: &Self::State) -> Option<f64> {
+        None
+    }
 }
 
 /// The registry: `name => Variant(Model, Spec)`, one line per model. It
@@ -127,6 +138,18 @@ macro_rules! models {
 
             fn plastic_strain(state: &AnyState) -> f64 {
                 0.0 $(+ <$model as Material>::plastic_strain(&state.$variant))+
+            }
+
+            fn scale_strength(&self, state: &mut AnyState, factor: f64) -> bool {
+                match self {
+                    $(AnyModel::$variant(m) => m.scale_strength(&mut state.$variant, factor),)+
+                }
+            }
+
+            fn strength(&self, state: &AnyState) -> Option<f64> {
+                match self {
+                    $(AnyModel::$variant(m) => m.strength(&state.$variant),)+
+                }
             }
         }
 

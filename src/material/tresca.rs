@@ -177,10 +177,32 @@ impl Tresca {
     }
 }
 
-/// What a Tresca particle remembers: its equivalent plastic strain.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// What a Tresca particle remembers: its equivalent plastic strain, and its
+/// strength over the material's c (a random field's, else 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrescaState {
     pub eps_p: f64,
+    pub strength: f64,
+}
+
+impl Default for TrescaState {
+    fn default() -> Self {
+        TrescaState {
+            eps_p: 0.0,
+            strength: 1.0,
+        }
+    }
+}
+
+impl Tresca {
+    /// The model at this particle's strength.
+    #[inline]
+    fn at(&self, state: &TrescaState) -> Tresca {
+        Tresca {
+            c: self.c * state.strength,
+            ..*self
+        }
+    }
 }
 
 impl Material for Tresca {
@@ -188,7 +210,8 @@ impl Material for Tresca {
 
     #[inline]
     fn update(&self, stress: &mut Stress, de: Strain, state: &mut TrescaState) {
-        self.update_with_return(stress, de, &mut state.eps_p);
+        self.at(state)
+            .update_with_return(stress, de, &mut state.eps_p);
     }
 
     fn update_with_tangent(
@@ -197,10 +220,20 @@ impl Material for Tresca {
         de: Strain,
         state: &mut TrescaState,
     ) -> Tangent {
+        let m = self.at(state);
         let mut trial = *stress;
-        self.elastic.add_increment(&mut trial, de);
-        let kind = self.update_with_return(stress, de, &mut state.eps_p);
-        self.tangent(&trial, stress, kind)
+        m.elastic.add_increment(&mut trial, de);
+        let kind = m.update_with_return(stress, de, &mut state.eps_p);
+        m.tangent(&trial, stress, kind)
+    }
+
+    fn scale_strength(&self, state: &mut TrescaState, factor: f64) -> bool {
+        state.strength *= factor;
+        true
+    }
+
+    fn strength(&self, state: &TrescaState) -> Option<f64> {
+        Some(self.c * state.strength)
     }
 
     fn elastic(&self) -> &Elastic {

@@ -141,6 +141,15 @@ impl RunFolder {
                 Cow::Owned(seed_ordered(&eps_p, &at).into_owned()),
             ));
         }
+        if let Some(strength) = v.strength
+            && self.wants("cohesion")
+        {
+            let c = strength();
+            g.point_data.push(scalars(
+                "cohesion",
+                Cow::Owned(seed_ordered(&c, &at).into_owned()),
+            ));
+        }
         if self.wants("mean_stress") {
             g.point_data.push(Array::owned_f64(
                 "mean_stress",

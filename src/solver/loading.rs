@@ -115,6 +115,8 @@ pub struct View<'a> {
     pub time_steps: u64,
     /// Each particle's equivalent plastic strain, computed when asked.
     pub plastic_strain: &'a dyn Fn() -> Vec<f64>,
+    /// Each particle's strength, Pa, where a random field gave it.
+    pub strength: Option<&'a dyn Fn() -> Vec<f64>>,
 }
 
 /// What the loading does after a step.
@@ -139,6 +141,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
         &'a self,
         node_velocity: Option<&'a [[f64; 2]]>,
         plastic_strain: &'a dyn Fn() -> Vec<f64>,
+        strength: &'a dyn Fn() -> Vec<f64>,
     ) -> View<'a> {
         View {
             mesh: &self.mesh,
@@ -149,6 +152,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             pressure: self.loads.pressure,
             time_steps: self.steps,
             plastic_strain,
+            strength: self.random_strength.then_some(strength),
         }
     }
 }
@@ -234,8 +238,8 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             cuts,
             residuals: driver.residuals().to_vec(),
         });
-        let eps_p = || s.plastic_strain();
-        let control = obs.load_step(&s.view(driver.node_velocity(), &eps_p), &records)?;
+        let (eps_p, c) = (|| s.plastic_strain(), || s.strengths());
+        let control = obs.load_step(&s.view(driver.node_velocity(), &eps_p, &c), &records)?;
         if obs.interrupted() {
             return Ok((records, StopReason::Interrupted));
         }

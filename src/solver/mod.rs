@@ -70,4 +70,6 @@ pub enum SetupError {
     LoadEdge { group: String, a: u64, b: u64 },
     #[error("load: {0}")]
     Load(String),
+    #[error("a random strength field on material {0}, whose model has no strength")]
+    NoStrength(usize),
 }

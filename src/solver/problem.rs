@@ -91,6 +91,8 @@ pub struct Problem<M: Material> {
     pub prescribed: Option<PrescribedSettlement>,
     /// The particle nearest this point is monitored (the settlement).
     pub monitor: [f64; 2],
+    /// Per particle, its strength over its material's (a random field).
+    pub strength: Option<Vec<f64>>,
 }
 
 impl<M: Material> Problem<M> {
@@ -106,6 +108,7 @@ impl<M: Material> Problem<M> {
             load: None,
             prescribed: None,
             monitor: [0.0; 2],
+            strength: None,
         }
     }
 
@@ -128,6 +131,7 @@ impl<M: Material> Problem<M> {
             load: self.load,
             prescribed: self.prescribed,
             monitor: self.monitor,
+            strength: self.strength,
         }
     }
 }

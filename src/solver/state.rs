@@ -76,6 +76,8 @@ pub struct Solver<M: Material, const NODES: usize> {
     pub monitor: usize,
     /// Time steps (explicit) or iterations (implicit) taken, for messages.
     pub steps: u64,
+    /// The particles' strengths come from a random field (and are output).
+    pub random_strength: bool,
 }
 
 impl<M: Material, const NODES: usize> Solver<M, NODES> {
@@ -91,6 +93,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             load,
             prescribed,
             monitor,
+            strength,
         } = problem;
         let n_nodes = mesh.n_nodes();
         let n_p = particles.len();
@@ -168,9 +171,19 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             partials: Vec::new(),
             monitor,
             steps: 0,
+            random_strength: false,
             mesh,
             particles,
         };
+        if let Some(f) = &strength {
+            for (i, &f) in f.iter().enumerate() {
+                let m = s.particles.material[i] as usize;
+                if f != 1.0 && !s.materials[m].scale_strength(&mut s.state[i], f) {
+                    return Err(SetupError::NoStrength(m));
+                }
+            }
+        }
+        s.random_strength = strength.is_some();
         // Room for every cell and node to become active: a step never grows a Vec.
         s.layout.reserve(&s.mesh, n_p);
         for i in 0..n_p {
@@ -241,6 +254,15 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
         for u in self.displacement.iter_mut().chain(&mut self.grid.u) {
             *u = [0.0; 2];
         }
+    }
+
+    /// Each particle's strength (Tresca: c), Pa, or NaN where it has none.
+    pub fn strengths(&self) -> Vec<f64> {
+        self.state
+            .iter()
+            .zip(&self.particles.material)
+            .map(|(st, &m)| self.materials[m as usize].strength(st).unwrap_or(f64::NAN))
+            .collect()
     }
 
     /// Each particle's equivalent plastic strain.
