@@ -118,6 +118,8 @@ def check_killed_run(mpm_path, check, tmp):
             reader.set_active_time_value(t)
             m = reader.read()[0]
             check(m.n_points > 0, f"{out}/{name} t={t}: frame reads back")
-    rows = list(csv.DictReader(open(os.path.join(out, "load_displacement.csv"))))
-    check(len(rows) >= 5 and all(len(r) == 8 and None not in r.values() for r in rows), f"{out}: whole CSV rows after the kill")
+    table = csv.DictReader(open(os.path.join(out, "load_displacement.csv")))
+    rows = list(table)
+    whole = all(len(r) == len(table.fieldnames) and None not in r.values() and None not in r for r in rows)
+    check(len(rows) >= 5 and whole, f"{out}: whole CSV rows after the kill")
     print(f"ok killed run: {len(times)} frames and {len(rows)} rows read back")
