@@ -5,24 +5,12 @@
 //! tests/no_alloc.rs.)
 
 use mpm::case::Case;
-use mpm::runner::{RunOptions, run};
 use mpm::solver::StopReason;
 use std::path::Path;
 mod common;
 
 fn run_case(case: &Case, name: &str) -> (mpm::output::summary::Summary, std::path::PathBuf) {
-    let out = common::out_dir(name);
-    let summary = run(
-        case,
-        Path::new("case.toml"),
-        &RunOptions {
-            out: out.clone(),
-            progress: false,
-            verbose: false,
-        },
-    )
-    .unwrap();
-    (summary, out)
+    common::run_quietly(case, Path::new("case.toml"), name)
 }
 
 /// The `residuals` field of each row of a run's table.

@@ -5,7 +5,6 @@
 //! deterministic N_c.
 
 use mpm::case::Case;
-use mpm::runner::{RunOptions, run};
 use std::path::Path;
 mod common;
 
@@ -17,18 +16,7 @@ fn footing(name: &str, field: &[String]) -> (mpm::output::summary::Summary, std:
     ];
     sets.extend(field.iter().cloned());
     let case = Case::default_case(&sets).unwrap();
-    let out = common::out_dir(name);
-    let s = run(
-        &case,
-        Path::new("default"),
-        &RunOptions {
-            out: out.clone(),
-            progress: false,
-            verbose: false,
-        },
-    )
-    .unwrap();
-    (s, out)
+    common::run_quietly(&case, Path::new("default"), name)
 }
 
 fn field(cov: f64, theta: &str, seed: u64) -> Vec<String> {

@@ -141,17 +141,7 @@ fn footing(h: f64) -> f64 {
         "output.grid=false".into(),
     ];
     let case = Case::default_case(&sets).unwrap();
-    let out = out_dir(&format!("footing-{h}"));
-    let s = run(
-        &case,
-        Path::new("default"),
-        &RunOptions {
-            out: out.clone(),
-            progress: false,
-            verbose: false,
-        },
-    )
-    .unwrap();
+    let (s, out) = common::run_quietly(&case, Path::new("default"), &format!("footing-{h}"));
     let csv = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
     assert_eq!(
         csv.lines().count(),
@@ -250,17 +240,8 @@ fn displacement_control_smooth_and_rough_agree_between_schemes() {
                 ],
             )
             .unwrap();
-            let out = out_dir(&format!("displacement-{name}-{scheme}"));
-            let s = run(
-                &case,
-                &file,
-                &RunOptions {
-                    out: out.clone(),
-                    progress: false,
-                    verbose: false,
-                },
-            )
-            .unwrap();
+            let (s, out) =
+                common::run_quietly(&case, &file, &format!("displacement-{name}-{scheme}"));
             let csv = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
             let rows: Vec<Vec<f64>> = csv
                 .lines()

@@ -57,17 +57,11 @@ pub fn elastic_footing_settlement(nu: f64, evs: bool, ftol: f64) -> f64 {
     let mut case = Case::default_case(&sets).unwrap();
     case.materials[0].model = ModelSpec::Elastic(ElasticSpec { e: 200e6, nu });
     case.reference = None;
-    let out = out_dir(&format!("elastic-footing-{nu}-{evs}-{ftol:e}"));
-    let s = run(
+    let (s, _) = run_quietly(
         &case,
         Path::new("default"),
-        &RunOptions {
-            out,
-            progress: false,
-            verbose: false,
-        },
-    )
-    .unwrap();
+        &format!("elastic-footing-{nu}-{evs}-{ftol:e}"),
+    );
     assert!(s.settlement_m.is_finite() && s.settlement_m > 0.0);
     s.settlement_m
 }
@@ -75,4 +69,25 @@ pub fn elastic_footing_settlement(nu: f64, evs: bool, ftol: f64) -> f64 {
 /// The project's root, where `cases/` and `meshes/` are.
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Run a case into a fresh folder `name`, with no progress line: its
+/// summary and the folder.
+pub fn run_quietly(
+    case: &Case,
+    file: &Path,
+    name: &str,
+) -> (mpm::output::summary::Summary, PathBuf) {
+    let out = out_dir(name);
+    let s = run(
+        case,
+        file,
+        &RunOptions {
+            out: out.clone(),
+            progress: false,
+            verbose: false,
+        },
+    )
+    .unwrap();
+    (s, out)
 }
