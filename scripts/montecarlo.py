@@ -160,7 +160,11 @@ def main():
                 f.flush()
                 done[row["seed"]] = row
                 bar = "#" * (30 * k // max(len(seeds), 1))
-                print(f"\r[{bar:<30}] {k}/{len(seeds)}  {time.perf_counter() - start:.0f} s", end="", flush=True)
+                line = f"[{bar:<30}] {k}/{len(seeds)}  {time.perf_counter() - start:.0f} s"
+                if sys.stdout.isatty():
+                    print("\r" + line, end="", flush=True)
+                elif k == len(seeds) or k % max(len(seeds) // 10, 1) == 0:
+                    print(line, flush=True)
         print()
     finally:
         client.close()
