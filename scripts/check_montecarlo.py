@@ -5,7 +5,8 @@
   only the 2 new seeds;
 - the same 8 seeds on a `dask scheduler` and two `dask worker` processes
   started here: the same table, seed by seed, bit for bit;
-- COV 0: every realisation is the deterministic footing, COV of N_c 0.
+- COV 0: every realisation is the deterministic footing, COV of N_c 0;
+- theta infinite: mean N_c the deterministic one, COV of q_u that of c.
 
     python3 scripts/check_montecarlo.py [--out DIR]
 """
@@ -103,6 +104,21 @@ def main():
     d = json.load(open(os.path.join(a.out, "deterministic", "summary.json")))
     check(r.returncode == 0 and abs(z.get("mean_nc", 0) - d["qu_over_c"]) < 1e-6 and z.get("cov_nc") == 0.0,
           f"COV 0: mean N_c {z.get('mean_nc')} is the deterministic {d['qu_over_c']}, COV {z.get('cov_nc')}")
+    # theta infinite: each realisation uniform, q_u = N_c c_p, so the mean
+    # N_c is the deterministic one and the COV of q_u is that of c, within
+    # three standard errors of 60 realisations
+    inf = os.path.join(a.out, "inf")
+    cmd = [PY, os.path.join(HERE, "montecarlo.py"), "default", "--cov", "0.3", "--theta", "inf", "--n", "60",
+           "--workers", "2", "--out", inf]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    s = json.load(open(os.path.join(inf, "summary.json"))) if r.returncode == 0 else {}
+    n, v = s.get("n", 0), 0.3
+    se_mean = v * d["qu_over_c"] / max(n, 1) ** 0.5
+    se_cov = v * ((1 + 2 * v * v) / (2 * max(n, 1))) ** 0.5
+    check(n == 60 and s.get("failed") == 0 and abs(s["mean_nc"] - d["qu_over_c"]) < 3 * se_mean
+          and abs(s["cov_nc"] - v) < 3 * se_cov,
+          f"theta inf: mean N_c {s.get('mean_nc')} against {d['qu_over_c']} (se {se_mean:.3f}), "
+          f"COV {s.get('cov_nc')} against {v} (se {se_cov:.3f}), {s.get('failed')} failed")
     print(f"{len(FAILED)} montecarlo checks failed")
     sys.exit(1 if FAILED else 0)
 

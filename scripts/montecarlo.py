@@ -7,7 +7,8 @@
 Each realisation k runs `mpm run CASE` with `[random_field]` on the case's
 first Tresca material (lognormal c about its cohesion, COV V, scale of
 fluctuation T in m or `inf`, Markov correlation) and seed S + k, implicit,
-20 kPa steps, no frames. The realisations are Dask tasks: on a LocalCluster
+20 kPa steps up to 50 c (so the strongest realisations collapse too), no
+frames. The realisations are Dask tasks: on a LocalCluster
 of this machine's cores (one thread each) by default, or on the cluster at
 --scheduler (started with `dask scheduler` and `dask worker ADDRESS`).
 
@@ -62,13 +63,13 @@ def realise(mpm, case, sets, seed):
         return row
 
 
-def tresca_group(case):
-    """The group of the case's first Tresca material."""
+def tresca_material(case):
+    """The group and cohesion of the case's first Tresca material."""
     cmd = [common.MPM, "run", "--print-case"] + ([case] if case != "default" else [])
     text = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
     for m in tomllib.loads(text).get("materials", []):
         if m.get("model") == "tresca":
-            return m["group"]
+            return m["group"], float(m["cohesion"])
     sys.exit(f"{case}: no Tresca material to give a random strength")
 
 
@@ -129,7 +130,11 @@ def main():
     case = a.case if a.case == "default" else os.path.abspath(a.case)
     os.makedirs(a.out, exist_ok=True)
     common.build()
-    sets = [f"random_field.group={tresca_group(case)}", f"random_field.cov={a.cov}",
+    group, cohesion = tresca_material(case)
+    # loads up to 50 c: a strong realisation must reach its collapse too (the
+    # case's own maximum would drop the strongest from the table, a bias);
+    # the run ends at the collapse whatever the maximum
+    sets = [f"random_field.group={group}", f"random_field.cov={a.cov}", f"load.max={50 * cohesion:g}",
             f"random_field.theta=[{theta}, {theta}]", "solver.scheme=implicit", "load.increment=20e3",
             "output.particles=false", "output.grid=false"]
     table = os.path.join(a.out, "montecarlo.csv")
