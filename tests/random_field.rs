@@ -112,3 +112,17 @@ fn a_random_field_on_a_model_without_strength_is_refused() {
         "{bad}"
     );
 }
+
+#[test]
+fn a_seed_gives_the_same_run_on_one_and_two_threads() {
+    let mut one = field(0.5, "1.0", 11);
+    one.push("solver.threads=1".into());
+    let mut two = field(0.5, "1.0", 11);
+    two.push("solver.threads=2".into());
+    let (_, a) = footing("rf-threads-1", &one);
+    let (_, b) = footing("rf-threads-2", &two);
+    for f in ["load_displacement.csv", "particles_0000.vtu"] {
+        let read = |d: &Path| std::fs::read(d.join(f)).unwrap();
+        assert!(read(&a) == read(&b), "{f} differs between 1 and 2 threads");
+    }
+}
