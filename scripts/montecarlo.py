@@ -92,27 +92,29 @@ def plots(values, out, title):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
-    ax.hist(values, bins=max(5, int(math.sqrt(len(values)))), color="tab:blue", alpha=0.8)
-    ax.axvline(common.PI2, color="k", ls="--", lw=1, label="π + 2")
-    ax.set_xlabel("N_c = q_u / mean c")
-    ax.set_ylabel("realisations")
-    ax.set_title(title, fontsize=9)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "histogram.png"))
-    plt.close(fig)
-    fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
-    means = [sum(values[:k]) / k for k in range(1, len(values) + 1)]
-    ax.plot(range(1, len(values) + 1), means)
-    ax.axhline(common.PI2, color="k", ls="--", lw=1, label="π + 2")
-    ax.set_xlabel("realisations")
-    ax.set_ylabel("running mean of N_c")
-    ax.set_title(title, fontsize=9)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "convergence.png"))
-    plt.close(fig)
+
+    def figure(name, xlabel, ylabel, draw):
+        fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
+        draw(ax)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.set_title(title, fontsize=9)
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, name))
+        plt.close(fig)
+
+    def histogram(ax):
+        ax.hist(values, bins=max(5, int(math.sqrt(len(values)))), color="tab:blue", alpha=0.8)
+        ax.axvline(common.PI2, color="k", ls="--", lw=1, label="π + 2")
+
+    def running_mean(ax):
+        means = [sum(values[:k]) / k for k in range(1, len(values) + 1)]
+        ax.plot(range(1, len(values) + 1), means)
+        ax.axhline(common.PI2, color="k", ls="--", lw=1, label="π + 2")
+
+    figure("histogram.png", "N_c = q_u / mean c", "realisations", histogram)
+    figure("convergence.png", "realisations", "running mean of N_c", running_mean)
 
 
 def main():
