@@ -619,6 +619,20 @@ mod tests {
     /// Overlaps that share no edge: a triangle floating on a quad, and two
     /// squares laid partly over each other. Both must be refused, and the
     /// plain two-cell mesh is still fine.
+    /// Two unit squares with no node in common, the second's corner at `at`.
+    fn two_unit_quads(at: [f64; 2]) -> RawMesh {
+        let square = |x: f64, y: f64| [[x, y], [x + 1.0, y], [x + 1.0, y + 1.0], [x, y + 1.0]];
+        RawMesh {
+            nodes: [square(0.0, 0.0), square(at[0], at[1])].concat(),
+            node_tags: (1..=8).collect(),
+            cells: vec![
+                (CellKind::Quad4, 1, [0, 1, 2, 3]),
+                (CellKind::Quad4, 2, [4, 5, 6, 7]),
+            ],
+            ..Default::default()
+        }
+    }
+
     #[test]
     fn cells_laid_over_others_are_errors() {
         assert!(Mesh::new(two_cells()).is_ok());
@@ -628,47 +642,13 @@ mod tests {
         r.cells.push((CellKind::Tri3, 12, [5, 6, 7, NONE]));
         let e = Mesh::new(r).unwrap_err().to_string();
         assert!(e.contains("elements 12 and 10 overlap"), "{e}");
-        let r = RawMesh {
-            nodes: vec![
-                [0.0, 0.0],
-                [1.0, 0.0],
-                [1.0, 1.0],
-                [0.0, 1.0],
-                [0.5, 0.5],
-                [1.5, 0.5],
-                [1.5, 1.5],
-                [0.5, 1.5],
-            ],
-            node_tags: (1..=8).collect(),
-            cells: vec![
-                (CellKind::Quad4, 1, [0, 1, 2, 3]),
-                (CellKind::Quad4, 2, [4, 5, 6, 7]),
-            ],
-            ..Default::default()
-        };
-        let e = Mesh::new(r).unwrap_err().to_string();
+        let e = Mesh::new(two_unit_quads([0.5, 0.5]))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("overlap"), "{e}");
         // side by side, touching along an edge without sharing its nodes:
         // a seam, warned about, not an overlap
-        let r = RawMesh {
-            nodes: vec![
-                [0.0, 0.0],
-                [1.0, 0.0],
-                [1.0, 1.0],
-                [0.0, 1.0],
-                [1.0, 0.0],
-                [2.0, 0.0],
-                [2.0, 1.0],
-                [1.0, 1.0],
-            ],
-            node_tags: (1..=8).collect(),
-            cells: vec![
-                (CellKind::Quad4, 1, [0, 1, 2, 3]),
-                (CellKind::Quad4, 2, [4, 5, 6, 7]),
-            ],
-            ..Default::default()
-        };
-        let m = Mesh::new(r).unwrap();
+        let m = Mesh::new(two_unit_quads([1.0, 0.0])).unwrap();
         assert!(m.warnings[0].contains("not fragmented"), "{:?}", m.warnings);
     }
 

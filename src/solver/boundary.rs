@@ -43,6 +43,14 @@ pub struct Loads {
 }
 
 impl Loads {
+    /// What the load steps raise: the pressure, or the settlement.
+    pub fn level(&mut self, driven: super::Driven) -> &mut f64 {
+        match driven {
+            super::Driven::Pressure => &mut self.pressure,
+            super::Driven::Settlement => &mut self.settlement,
+        }
+    }
+
     pub fn new(n_nodes: usize, g: Option<f64>) -> Self {
         Loads {
             gravity: [0.0, -g.unwrap_or(0.0)],

@@ -178,24 +178,23 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         let target = (units + step).min(end);
         let level = target * l.increment.max(0.0);
         let reference = k == 1 && cuts == 0 && l.tight_reference;
+        let from = if k == 0 {
+            0.0
+        } else {
+            std::mem::replace(s.loads.level(l.driven), level)
+        };
         let stage = match (k, l.driven) {
             (0, _) => Stage::Gravity,
-            (_, Driven::Pressure) => {
-                let from = std::mem::replace(&mut s.loads.pressure, level);
-                Stage::Load {
-                    from,
-                    to: level,
-                    reference,
-                }
-            }
-            (_, Driven::Settlement) => {
-                let from = std::mem::replace(&mut s.loads.settlement, level);
-                Stage::Settlement {
-                    from,
-                    to: level,
-                    reference,
-                }
-            }
+            (_, Driven::Pressure) => Stage::Load {
+                from,
+                to: level,
+                reference,
+            },
+            (_, Driven::Settlement) => Stage::Settlement {
+                from,
+                to: level,
+                reference,
+            },
         };
         let interrupted = || obs.interrupted();
         let r = match driver.equilibrate(s, stage, &interrupted) {
@@ -210,11 +209,7 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             && 0.5 * step >= c.min_fraction
         {
             // the driver is back at the step's start: half the step again
-            match stage {
-                Stage::Load { from, .. } => s.loads.pressure = from,
-                Stage::Settlement { from, .. } => s.loads.settlement = from,
-                Stage::Gravity => {}
-            }
+            *s.loads.level(l.driven) = from;
             step *= 0.5;
             cuts += 1;
             continue;
