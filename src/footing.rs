@@ -12,24 +12,31 @@ pub const PI_PLUS_2: f64 = std::f64::consts::PI + 2.0;
 
 /// A closed-form answer a case can name (`reference = "prandtl"`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum Reference {
     /// A strip footing on Tresca clay: q_u / c = pi + 2, c the undrained
     /// strength of the loaded material.
     Prandtl,
+    /// A smooth wall moved away from Tresca soil ([`crate::wall`]).
+    RankineActive,
+    /// A smooth wall pushed into Tresca soil ([`crate::wall`]).
+    RankinePassive,
 }
 
 impl Reference {
-    /// The collapse pressure over c.
-    pub fn qu_over_c(self) -> f64 {
+    /// The collapse pressure over c, for a footing.
+    pub fn qu_over_c(self) -> Option<f64> {
         match self {
-            Reference::Prandtl => PI_PLUS_2,
+            Reference::Prandtl => Some(PI_PLUS_2),
+            _ => None,
         }
     }
 
     pub fn describe(self) -> &'static str {
         match self {
             Reference::Prandtl => "pi + 2",
+            Reference::RankineActive => "Rankine's active thrust",
+            Reference::RankinePassive => "Rankine's passive thrust",
         }
     }
 }
@@ -105,10 +112,12 @@ pub fn describe_load(
         (Some(q), None) => format!("{:.1} kPa", q / 1e3),
         (Some(q), Some(c)) => {
             let mut s = format!("{:.1} kPa, q/c = {:.4}", q / 1e3, q / c);
-            if let Some(r) = reference {
+            if let Some(r) = reference
+                && let Some(nc) = r.qu_over_c()
+            {
                 s.push_str(&format!(
                     " ({:+.2}% against {})",
-                    100.0 * (q / c / r.qu_over_c() - 1.0),
+                    100.0 * (q / c / nc - 1.0),
                     r.describe()
                 ));
             }

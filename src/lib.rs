@@ -27,5 +27,6 @@ pub mod runner;
 pub mod seed;
 pub mod shape;
 pub mod solver;
+pub mod wall;
 
 pub use error::InputError;

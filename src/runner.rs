@@ -174,7 +174,17 @@ impl Job<'_> {
             grid: case.output.grid,
             fields: case.output.fields.clone(),
             materials: case.materials.iter().map(|m| m.group.clone()).collect(),
+            deformable: case
+                .bodies
+                .iter()
+                .filter(|b| b.kind == crate::case::BodyKind::Deformable)
+                .filter_map(|b| {
+                    let m = case.materials.iter().position(|m| m.group == b.group)?;
+                    Some((b.group.clone(), m as u16))
+                })
+                .collect(),
         };
+        let soil = soil_geometry(case, &solver.mesh);
         let mut folder = RunFolder::new(
             &opts.out,
             frames,
@@ -211,6 +221,22 @@ impl Job<'_> {
         }
         .map_err(output_error(&opts.out))?;
         let ultimate = footing::ultimate(&records, case.ultimate.tangent_factor);
+        let thrust = case
+            .reference
+            .zip(soil)
+            .and_then(|(reference, (gamma, height))| {
+                let push = records
+                    .iter()
+                    .rfind(|r| r.load_step > 0 && r.converged)?
+                    .pressure
+                    * solver.loads.width;
+                crate::wall::thrust(reference, push, gamma, height, cohesion?)
+            });
+        let (eps_p, c) = (|| solver.plastic_strain(), || solver.strengths());
+        let bodies = crate::output::folder::body_states(
+            &solver.view(None, &eps_p, &c),
+            &folder.frames.deformable,
+        );
         let over_c = |q: Option<f64>| q.zip(cohesion).map(|(q, c)| q / c);
         let qu_over_c = over_c(ultimate.tangent);
         let compute = (wall - folder.write_seconds).max(1e-9);
@@ -234,7 +260,7 @@ impl Job<'_> {
             qu_over_c,
             qu_error: qu_over_c
                 .zip(case.reference)
-                .map(|(r, reference)| r / reference.qu_over_c() - 1.0),
+                .and_then(|(r, reference)| Some(r / reference.qu_over_c()? - 1.0)),
             qu_tangent_kpa: ultimate.tangent.map(|q| q / 1e3),
             qu_convergence_kpa: ultimate.convergence.map(|q| q / 1e3),
             qu_convergence_over_c: over_c(ultimate.convergence),
@@ -257,6 +283,8 @@ impl Job<'_> {
             warnings,
             tangent_factor: case.ultimate.tangent_factor,
             qu_settlement_m: ultimate.tangent_settlement,
+            bodies,
+            wall: thrust,
             control: if case.displacement.is_some() {
                 "displacement"
             } else {
@@ -269,6 +297,17 @@ impl Job<'_> {
         write_atomic(&path, |w| w.write_all(json.as_bytes())).map_err(output_error(&path))?;
         Ok(summary)
     }
+}
+
+/// The unit weight and height of the first material, for Rankine's thrust.
+fn soil_geometry(case: &Case, mesh: &crate::mesh::Mesh) -> Option<(f64, f64)> {
+    let m = case.materials.first()?;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for n in mesh.group_nodes(&m.group)? {
+        lo = lo.min(mesh.nodes[n as usize][1]);
+        hi = hi.max(mesh.nodes[n as usize][1]);
+    }
+    Some((m.density * case.gravity.g, hi - lo))
 }
 
 /// What a loading gave.

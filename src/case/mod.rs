@@ -52,6 +52,67 @@ pub struct Case {
     /// A lognormal random field of a material's strength.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub random_field: Option<RandomFieldOptions>,
+    /// Structures: rigid bodies of their own particles in contact with the
+    /// material, or deformable ones (a material's group), tied to it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bodies: Vec<BodyEntry>,
+}
+
+/// Rigid, or of a material and tied to the rest.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BodyKind {
+    Rigid,
+    Deformable,
+}
+
+/// The interface between a body and the material.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactKind {
+    /// One velocity field: no slip, no separation.
+    Tied,
+    Frictionless,
+    /// Coulomb friction `friction` = mu.
+    Coulomb,
+    /// A shear limit `adhesion` = alpha times the clay's c.
+    Adhesion,
+}
+
+/// `[[bodies]]`: a 2D group as a body.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyEntry {
+    pub group: String,
+    #[serde(rename = "type")]
+    pub kind: BodyKind,
+    /// A rigid body's density, kg/m3 (its weight, when free or loaded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// A prescribed velocity: [0, 0] holds the body; any other gives the
+    /// direction the `[displacement]` steps move it in.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 2]>,
+    /// A prescribed force: the direction the `[load]` steps push it in,
+    /// their pressure times the body's width.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force: Option<[f64; 2]>,
+    #[serde(default = "tied")]
+    pub contact: ContactKind,
+    /// Coulomb's mu.
+    #[serde(default)]
+    pub friction: f64,
+    /// Adhesion's alpha: the interface carries alpha c in shear.
+    #[serde(default)]
+    pub adhesion: f64,
+}
+
+fn on_particles() -> LoadOn {
+    LoadOn::Particles
+}
+
+fn tied() -> ContactKind {
+    ContactKind::Tied
 }
 
 /// `[random_field]`: the strength (Tresca's c) of the material of `group`
@@ -152,7 +213,10 @@ impl Default for GravityOptions {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadOptions {
-    pub group: String,
+    /// The loaded edges; none where the load is a rigid body's force.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group: Option<String>,
+    #[serde(default = "on_particles")]
     pub on: LoadOn,
     /// Pressure increment per load step, Pa.
     pub increment: f64,
@@ -165,7 +229,9 @@ pub struct LoadOptions {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DisplacementOptions {
-    pub group: String,
+    /// The pushed-down edges; none where the steps drive a rigid body.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group: Option<String>,
     /// Settlement per step, m.
     pub increment: f64,
     /// Largest settlement, m.

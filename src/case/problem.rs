@@ -2,12 +2,13 @@
 //! particles seeded, materials built, and the plain settings of the
 //! formulation, the driver and the loading.
 
-use super::{Case, Scheme};
+use super::{BodyKind, Case, ContactKind, Scheme};
 use crate::error::InputError;
 use crate::material::{AnyModel, Material};
 use crate::mesh::{CellKind, Mesh, gmsh};
 use crate::random_field;
 use crate::seed;
+use crate::solver::contact::{BodySpec, Interface, Motion};
 use crate::solver::{
     Criterion, Driven, DynamicRelaxation, Explicit, Formulation, Gravity, Loading, Mode,
     NewtonSettings, PrescribedSettlement, Problem, Solver, SurfaceLoad, loading::Cutting,
@@ -152,21 +153,29 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             )
         })
     };
-    let load = match &case.load {
+    let load = match case
+        .load
+        .as_ref()
+        .and_then(|l| l.group.as_ref().map(|g| (l, g)))
+    {
         None => None,
-        Some(l) => {
-            let set = edge_group(&l.group, "load.group")?;
+        Some((l, group)) => {
+            let set = edge_group(group, "load.group")?;
             Some(SurfaceLoad {
                 edges: set.edges.clone(),
                 on: l.on,
-                name: l.group.clone(),
+                name: group.clone(),
             })
         }
     };
-    let prescribed = match &case.displacement {
+    let prescribed = match case
+        .displacement
+        .as_ref()
+        .and_then(|d| d.group.as_ref().map(|g| (d, g)))
+    {
         None => None,
-        Some(d) => {
-            let set = edge_group(&d.group, "displacement.group")?;
+        Some((d, group)) => {
+            let set = edge_group(group, "displacement.group")?;
             let width = set
                 .edges
                 .iter()
@@ -179,7 +188,7 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
                 nodes: set.nodes.clone(),
                 rough: d.rough,
                 width,
-                name: d.group.clone(),
+                name: group.clone(),
             })
         }
     };
@@ -239,8 +248,10 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             ));
         }
     }
+    let bodies = rigid_bodies(case, &mesh, &material, &bad, &known)?;
     let mut problem = Problem::new(mesh, particles, materials);
     problem.strength = strength;
+    problem.bodies = bodies;
     for (nodes, x, y) in fixities {
         problem.fix(&nodes, x, y);
     }
@@ -296,6 +307,110 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             }),
         },
     })
+}
+
+/// The case's rigid bodies, seeded like the material, each checked to have
+/// particles and to touch the material.
+fn rigid_bodies(
+    case: &Case,
+    mesh: &Mesh,
+    material: &[u16],
+    bad: &dyn Fn(&str, String) -> InputError,
+    known: &dyn Fn() -> String,
+) -> Result<Vec<BodySpec>, InputError> {
+    let mut out = Vec::new();
+    for (i, b) in case.bodies.iter().enumerate() {
+        let place = format!("bodies[{i}].group");
+        let g = &b.group;
+        let set = mesh.cell_set(g).ok_or_else(|| {
+            bad(
+                &place,
+                format!("no 2D group {g:?} in the mesh for the body; {}", known()),
+            )
+        })?;
+        if b.kind == BodyKind::Deformable {
+            continue;
+        }
+        let density = b.density.expect("validated with the case");
+        let mut rho = vec![0.0; mesh.n_cells()];
+        for &c in &set.cells {
+            if material[c as usize] != u16::MAX {
+                let m = &case.materials[material[c as usize] as usize].group;
+                return Err(bad(
+                    &place,
+                    format!(
+                        "rigid body {g:?} overlaps material {m:?}: a cell holds one or the other"
+                    ),
+                ));
+            }
+            rho[c as usize] = density;
+        }
+        let p = seed::seed(
+            mesh,
+            case.particles.placement,
+            case.particles.per_cell,
+            &rho,
+            &vec![0; mesh.n_cells()],
+        )
+        .map_err(|e| bad("particles.per_cell", e.to_string()))?;
+        if p.is_empty() {
+            return Err(bad(
+                &place,
+                format!("body {g:?} has no particles: its group holds no cell"),
+            ));
+        }
+        // a node of the body's cells that a material's cell also has
+        let mut near = vec![false; mesh.n_nodes()];
+        for (c, &m) in material.iter().enumerate() {
+            if m != u16::MAX {
+                for &n in &mesh.cells[c][..mesh.kinds[c].nodes()] {
+                    near[n as usize] = true;
+                }
+            }
+        }
+        let touches = set.cells.iter().any(|&c| {
+            mesh.cells[c as usize][..mesh.kinds[c as usize].nodes()]
+                .iter()
+                .any(|&n| near[n as usize])
+        });
+        if !touches && b.contact != ContactKind::Tied {
+            return Err(bad(
+                &place,
+                format!(
+                    "body {g:?} never touches the material: contact {:?} acts where a body and the material share nodes, and they share none",
+                    b.contact
+                ),
+            ));
+        }
+        let unit = |v: [f64; 2]| {
+            let l = v[0].hypot(v[1]);
+            [v[0] / l, v[1] / l]
+        };
+        let motion = match (b.velocity, b.force) {
+            (Some([0.0, 0.0]), _) => Motion::Held,
+            (Some(v), _) => Motion::Driven { direction: unit(v) },
+            (None, Some(f)) => Motion::Force { direction: unit(f) },
+            (None, None) => Motion::Free,
+        };
+        let interface = match b.contact {
+            ContactKind::Tied => Interface::Tied,
+            ContactKind::Frictionless => Interface::Frictionless,
+            ContactKind::Coulomb => Interface::Coulomb { mu: b.friction },
+            ContactKind::Adhesion => Interface::Adhesion {
+                shear: b.adhesion * case.cohesion().expect("validated with the case"),
+            },
+        };
+        out.push(BodySpec {
+            name: g.clone(),
+            interface,
+            motion,
+            x: p.x,
+            volume: p.volume,
+            mass: p.mass,
+            cell: p.cell,
+        });
+    }
+    Ok(out)
 }
 
 /// What a case does that a user should hear about before trusting it.

@@ -326,11 +326,195 @@ impl Case {
         if self.particles.per_cell == 0 {
             return bad(&key("particles", "per_cell"), "must be at least 1".into());
         }
+        self.validate_bodies(file, text)?;
         if self.reference.is_some() && self.cohesion().is_none() {
             return bad(
                 &[At::Key("reference")],
                 "a reference answer in q/c needs a tresca material, for its c".into(),
             );
+        }
+        Ok(())
+    }
+
+    /// Each body's keys, and what drives it.
+    fn validate_bodies(&self, file: &Path, text: &str) -> Result<(), InputError> {
+        use super::{BodyKind, ContactKind, Scheme};
+        let bad = |path: &[At], what: String| Err(at(file, text, path, what));
+        let mut driven = None;
+        let mut loaded = None;
+        for (i, b) in self.bodies.iter().enumerate() {
+            let path = |k| [At::Key("bodies"), At::Index(i), At::Key(k)];
+            let g = &b.group;
+            let material = self.materials.iter().any(|m| &m.group == g);
+            if self.bodies[..i].iter().any(|o| &o.group == g) {
+                return bad(&path("group"), format!("body {g:?} is given twice"));
+            }
+            if b.velocity.is_some() && b.force.is_some() {
+                return bad(
+                    &path("force"),
+                    format!("body {g:?} has both a velocity and a force prescribed: give one"),
+                );
+            }
+            if !(b.friction >= 0.0 && b.friction.is_finite()) {
+                return bad(
+                    &path("friction"),
+                    format!("body {g:?}: friction = {} must be 0 or more", b.friction),
+                );
+            }
+            if !(b.adhesion >= 0.0 && b.adhesion.is_finite()) {
+                return bad(
+                    &path("adhesion"),
+                    format!("body {g:?}: adhesion = {} must be 0 or more", b.adhesion),
+                );
+            }
+            if b.friction > 0.0 && b.contact != ContactKind::Coulomb {
+                return bad(
+                    &path("friction"),
+                    format!("body {g:?}: friction is for contact = \"coulomb\" only"),
+                );
+            }
+            if b.adhesion > 0.0 && b.contact != ContactKind::Adhesion {
+                return bad(
+                    &path("adhesion"),
+                    format!("body {g:?}: adhesion is for contact = \"adhesion\" only"),
+                );
+            }
+            if b.contact == ContactKind::Adhesion && self.cohesion().is_none() {
+                return bad(
+                    &path("contact"),
+                    format!(
+                        "body {g:?}: adhesion is a share of the clay's c, and no material is tresca"
+                    ),
+                );
+            }
+            match b.kind {
+                BodyKind::Deformable => {
+                    if !material {
+                        return bad(
+                            &path("group"),
+                            format!(
+                                "deformable body {g:?} is no material's group: add it to [[materials]]"
+                            ),
+                        );
+                    }
+                    if b.contact != ContactKind::Tied {
+                        return bad(
+                            &path("contact"),
+                            format!(
+                                "deformable body {g:?}: a deformable body shares the material's velocity field, so its contact is \"tied\"; make it rigid for another interface"
+                            ),
+                        );
+                    }
+                    if b.velocity.is_some() || b.force.is_some() || b.density.is_some() {
+                        return bad(
+                            &path("group"),
+                            format!(
+                                "deformable body {g:?}: velocity, force and density are a rigid body's; a deformable one takes its material's density and the [load]"
+                            ),
+                        );
+                    }
+                }
+                BodyKind::Rigid => {
+                    if material {
+                        return bad(
+                            &path("group"),
+                            format!(
+                                "rigid body {g:?} is also a material's group: a rigid body has no material"
+                            ),
+                        );
+                    }
+                    match b.density {
+                        Some(d) if d > 0.0 && d.is_finite() => {}
+                        _ => {
+                            return bad(
+                                &path("density"),
+                                format!("rigid body {g:?} needs a positive density, kg/m3"),
+                            );
+                        }
+                    }
+                    if self.solver.scheme == Scheme::Implicit {
+                        return bad(
+                            &path("type"),
+                            format!(
+                                "rigid body {g:?}: contact is explicit only (solver.scheme = \"explicit\"); the implicit solver has no contact yet"
+                            ),
+                        );
+                    }
+                    for (k, v) in [("velocity", b.velocity), ("force", b.force)] {
+                        if let Some(v) = v
+                            && !(v[0].is_finite() && v[1].is_finite())
+                        {
+                            return bad(&path(k), format!("body {g:?}: {k} = {v:?} is not finite"));
+                        }
+                    }
+                    if b.velocity.is_some_and(|v| v != [0.0; 2]) && driven.replace(i).is_some() {
+                        return bad(
+                            &path("velocity"),
+                            "one body can be driven by the displacement steps".into(),
+                        );
+                    }
+                    if let Some(f) = b.force {
+                        if f == [0.0; 2] {
+                            return bad(
+                                &path("force"),
+                                format!("body {g:?}: force = [0, 0] has no direction"),
+                            );
+                        }
+                        if loaded.replace(i).is_some() {
+                            return bad(
+                                &path("force"),
+                                "one body can be loaded by the load steps".into(),
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        let key = |section: &'static str, k: &'static str| [At::Key(section), At::Key(k)];
+        match (&self.displacement, driven) {
+            (Some(d), Some(i)) if d.group.is_some() => {
+                return bad(
+                    &key("displacement", "group"),
+                    format!(
+                        "the displacement steps drive body {:?}: give no group too",
+                        self.bodies[i].group
+                    ),
+                );
+            }
+            (Some(d), None) if d.group.is_none() => {
+                return bad(
+                    &key("displacement", "group"),
+                    "no group, and no rigid body with a velocity to drive".into(),
+                );
+            }
+            (None, Some(i)) => {
+                return bad(
+                    &[At::Key("bodies"), At::Index(i), At::Key("velocity")],
+                    format!(
+                        "body {:?} has a velocity, and no [displacement] steps move it",
+                        self.bodies[i].group
+                    ),
+                );
+            }
+            _ => {}
+        }
+        match (&self.load, loaded) {
+            (Some(l), None) if l.group.is_none() => {
+                return bad(
+                    &key("load", "group"),
+                    "no group, and no rigid body with a force to load".into(),
+                );
+            }
+            (None, Some(i)) => {
+                return bad(
+                    &[At::Key("bodies"), At::Index(i), At::Key("force")],
+                    format!(
+                        "body {:?} has a force, and no [load] steps raise it",
+                        self.bodies[i].group
+                    ),
+                );
+            }
+            _ => {}
         }
         Ok(())
     }

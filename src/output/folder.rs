@@ -21,6 +21,8 @@ pub struct Frames {
     pub fields: Vec<String>,
     /// The name of each material id (its group), for the frames' field data.
     pub materials: Vec<String>,
+    /// Deformable bodies: their group and material id.
+    pub deformable: Vec<(String, u16)>,
 }
 
 /// The output folder of a run, written as the run goes.
@@ -30,6 +32,8 @@ pub struct RunFolder {
     /// Cohesion for q/c in the table; NaN when there is none.
     pub cohesion: f64,
     rows: String,
+    /// `bodies.csv`, where there are bodies.
+    body_rows: String,
     particles_pvd: Pvd,
     grid_pvd: Pvd,
     frame_count: usize,
@@ -39,6 +43,55 @@ pub struct RunFolder {
 }
 
 pub const CSV_HEADER: &str = "load_step,pressure_kpa,q_over_c,settlement_m,converged,time_steps,force_error,energy_error,newton_iterations,cuts,residuals\n";
+
+pub const BODY_CSV_HEADER: &str =
+    "load_step,body,type,force_x_kn_per_m,force_y_kn_per_m,displacement_x_m,displacement_y_m\n";
+
+/// A body's force and displacement after a step, as `bodies.csv` and
+/// `summary.json` give them.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct BodyState {
+    pub name: String,
+    #[serde(rename = "type")]
+    pub kind: &'static str,
+    /// The soil's force on a rigid body, N/m; a deformable one shares the
+    /// soil's field, and its force is the load on it.
+    pub force: Option<[f64; 2]>,
+    /// Since the self-weight stage: a rigid body's, or the mass-weighted
+    /// mean of a deformable body's particles, m.
+    pub displacement: [f64; 2],
+}
+
+/// Every body's state in `view`.
+pub fn body_states(view: &View, deformable: &[(String, u16)]) -> Vec<BodyState> {
+    let mut out: Vec<BodyState> = view
+        .bodies
+        .list
+        .iter()
+        .map(|b| BodyState {
+            name: b.name.clone(),
+            kind: "rigid",
+            force: Some(b.force),
+            displacement: b.displacement,
+        })
+        .collect();
+    let p = view.particles;
+    for (name, m) in deformable {
+        let (mut mass, mut u) = (0.0, [0.0; 2]);
+        for i in (0..p.len()).filter(|&i| p.material[i] == *m) {
+            mass += p.mass[i];
+            u[0] += p.mass[i] * view.displacement[i][0];
+            u[1] += p.mass[i] * view.displacement[i][1];
+        }
+        out.push(BodyState {
+            name: name.clone(),
+            kind: "deformable",
+            force: None,
+            displacement: [u[0] / mass, u[1] / mass],
+        });
+    }
+    out
+}
 
 impl RunFolder {
     /// Create (or reuse) `dir`, checking that it can be written.
@@ -56,6 +109,7 @@ impl RunFolder {
             frames,
             cohesion,
             rows: String::from(CSV_HEADER),
+            body_rows: String::from(BODY_CSV_HEADER),
             particles_pvd: Pvd::new(dir.join("particles.pvd")),
             grid_pvd: Pvd::new(dir.join("grid.pvd")),
             frame_count: 0,
@@ -252,6 +306,13 @@ fn grid_frame<'a>(v: &View<'a>, time: f64) -> Vtu<'a> {
     }
     grid.point_data
         .push(Array::owned_f64("force", 3, vec3(&force)));
+    if !v.bodies.is_empty() {
+        grid.point_data.push(Array::owned_f64(
+            "contact_force",
+            3,
+            vec3(&v.bodies.contact_force),
+        ));
+    }
     grid.point_data
         .push(Array::new("fixed_x", 1, flag(&|n| g.free[n][0] == 0.0)));
     grid.point_data
@@ -281,6 +342,21 @@ impl RunFolder {
             residuals.join(" ")
         ));
         self.write_csv()?;
+        let bodies = body_states(view, &self.frames.deformable);
+        if !bodies.is_empty() {
+            for b in &bodies {
+                let f = b.force.map_or([String::new(), String::new()], |f| {
+                    [format!("{}", f[0] / 1e3), format!("{}", f[1] / 1e3)]
+                });
+                self.body_rows.push_str(&format!(
+                    "{},{},{},{},{},{},{}\n",
+                    r.load_step, b.name, b.kind, f[0], f[1], b.displacement[0], b.displacement[1]
+                ));
+            }
+            write_atomic(&self.dir.join("bodies.csv"), |w| {
+                w.write_all(self.body_rows.as_bytes())
+            })?;
+        }
         let every = self.frames.every;
         if r.load_step == 0 || (every > 0 && r.load_step.is_multiple_of(every)) {
             self.frame(view, r.load_step)?;

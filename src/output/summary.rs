@@ -56,6 +56,12 @@ pub struct Summary {
     pub qu_settlement_m: Option<f64>,
     /// "load" (pressure steps) or "displacement" (settlement steps).
     pub control: String,
+    /// Each body's force and displacement at the end.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub bodies: Vec<crate::output::folder::BodyState>,
+    /// A wall's thrust against Rankine's.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub wall: Option<crate::wall::Thrust>,
 }
 
 impl Summary {
@@ -110,6 +116,15 @@ impl Summary {
                 pressure / 1e3
             ),
         };
+        if let Some(w) = &self.wall {
+            s.push_str(&format!(
+                "thrust on the wall: {:.2} kN/m, against {}: {:.2} kN/m ({:+.2}%)\n",
+                w.thrust_kn_per_m,
+                self.reference.map_or("Rankine", |r| r.describe()),
+                w.rankine_kn_per_m,
+                100.0 * w.thrust_error
+            ));
+        }
         s.push_str(&format!("stopped because {stop}\n"));
         let dt = self
             .dt

@@ -100,6 +100,9 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
     /// The pressure the pushed-down nodes carry: the soil's push back up on
     /// them, F_ext - F_int vertically, over the loaded width, Pa.
     pub fn reaction_pressure(&self) -> f64 {
+        if let Some(b) = self.bodies.driven() {
+            return b.reaction() / b.width;
+        }
         let g = &self.grid;
         let r: f64 = self
             .loads
@@ -143,6 +146,11 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             let n = n as usize;
             let t = std::mem::take(&mut l.unit[n]);
             sum2 += (t[0] * free[n][0]).powi(2) + (t[1] * free[n][1]).powi(2);
+        }
+        for b in &self.bodies.list {
+            if let super::contact::Motion::Force { .. } = b.motion {
+                sum2 += b.width * b.width;
+            }
         }
         sum2.sqrt()
     }

@@ -181,6 +181,23 @@ impl Explicit {
         };
         self.particle_to_grid(s);
         s.external_forces();
+        if !s.bodies.is_empty() {
+            s.bodies.scatter(&s.mesh);
+            s.bodies.normals::<NODES>(
+                &s.mesh,
+                &s.layout,
+                &s.particles,
+                &s.shape,
+                &s.grid.is_active,
+            );
+            // a driven body moves over the ramp of a displacement step
+            let speed = if self.ramp_steps > 0 {
+                self.pending_settlement / self.dt
+            } else {
+                0.0
+            };
+            s.bodies.drive(speed);
+        }
         lap(|t| &mut t.p2g, &mut self.timing);
         self.grid_update(s)?;
         lap(|t| &mut t.grid, &mut self.timing);
@@ -191,6 +208,9 @@ impl Explicit {
         s.update_stress();
         lap(|t| &mut t.stress, &mut self.timing);
         s.update_positions()?;
+        if !s.bodies.is_empty() {
+            self.move_bodies(s);
+        }
         lap(|t| &mut t.relocate, &mut self.timing);
         s.steps += 1;
         Ok(())
@@ -255,6 +275,21 @@ impl Explicit {
                 }
             }
         });
+    }
+
+    /// The rigid bodies over the step, damped as the soil is; a loaded or
+    /// free body's out-of-balance force counts in the residual.
+    fn move_bodies<M: Material, const NODES: usize>(&mut self, s: &mut Solver<M, NODES>) {
+        let damping = match self.damping {
+            Damping::Local { alpha } => (0.0, alpha),
+            Damping::Adaptive { c } => (c, 0.0),
+        };
+        let large = s.formulation.mode == super::Mode::Large;
+        let (res2, ext2) =
+            s.bodies
+                .advance(self.dt, s.loads.gravity, s.loads.pressure, damping, large);
+        self.residual = (self.residual.powi(2) + res2).sqrt();
+        self.f_ext_norm = (self.f_ext_norm.powi(2) + ext2).sqrt();
     }
 
     /// The adaptive damping coefficient c = 2 omega. With dF_int = K v dt
@@ -353,6 +388,23 @@ impl Explicit {
             }
             [res2, ext2, 0.0]
         });
+        let mut res2 = res2;
+        if !s.bodies.is_empty() {
+            let soil = super::contact::SoilNodes {
+                mass,
+                free,
+                active: &g.is_active,
+            };
+            let out_of_balance = |n: usize| {
+                [
+                    (fe[n][0] - fi[n][0]) * free[n][0],
+                    (fe[n][1] - fi[n][1]) * free[n][1],
+                ]
+            };
+            res2 += s
+                .bodies
+                .on_accelerations(&soil, out_of_balance, mom, &mut self.acc, self.dt);
+        }
         if !res2.is_finite() {
             let n = active
                 .iter()
@@ -445,6 +497,15 @@ impl Explicit {
             }
             [ek, work, fast]
         });
+        if !s.bodies.is_empty() {
+            let soil = super::contact::SoilNodes {
+                mass,
+                free,
+                active: &g.is_active,
+            };
+            s.bodies
+                .on_velocities(&soil, &mut self.velocity, &mut g.du, &mut g.u, dt);
+        }
         self.e_kin = ek;
         self.w_ext += work;
         if self.ramp_steps > 0 {

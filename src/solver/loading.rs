@@ -117,6 +117,8 @@ pub struct View<'a> {
     pub plastic_strain: &'a dyn Fn() -> Vec<f64>,
     /// Each particle's strength, Pa, where a random field gave it.
     pub strength: Option<&'a dyn Fn() -> Vec<f64>>,
+    /// The rigid bodies and their contact forces on the grid.
+    pub bodies: &'a super::contact::Bodies,
 }
 
 /// What the loading does after a step.
@@ -153,6 +155,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             time_steps: self.steps,
             plastic_strain,
             strength: self.random_strength.then_some(strength),
+            bodies: &self.bodies,
         }
     }
 }

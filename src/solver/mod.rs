@@ -2,7 +2,8 @@
 //! - [`problem`]: what to solve, in plain data;
 //! - [`state`]: the solver state every driver shares, [`boundary`] its loads,
 //!   [`kinematics`] the update from nodal displacements to the particles;
-//! - [`explicit`]: the explicit time step (Eq. 10-16);
+//! - [`explicit`]: the explicit time step (Eq. 10-16), with [`contact`]
+//!   against rigid bodies;
 //! - [`driver`]: bringing a stage to equilibrium (dynamic relaxation);
 //! - [`implicit`]: Newton's method on the grid instead, over [`sparse`];
 //! - [`loading`]: quasi-static load stepping, reported to an observer;
@@ -11,6 +12,7 @@
 //!   particles kept in cell order, deterministic parallel loops.
 
 pub mod boundary;
+pub mod contact;
 pub mod driver;
 pub mod evs;
 pub mod explicit;

@@ -1,6 +1,7 @@
 //! The problem a solver solves, in plain data: built from a case file
 //! (`crate::case`) or in code. Nothing here knows the case format.
 
+use super::contact::BodySpec;
 use crate::material::Material;
 use crate::mesh::Mesh;
 use crate::particles::Particles;
@@ -93,6 +94,8 @@ pub struct Problem<M: Material> {
     pub monitor: [f64; 2],
     /// Per particle, its strength over its material's (a random field).
     pub strength: Option<Vec<f64>>,
+    /// Rigid bodies in contact with the material.
+    pub bodies: Vec<BodySpec>,
 }
 
 impl<M: Material> Problem<M> {
@@ -109,6 +112,7 @@ impl<M: Material> Problem<M> {
             prescribed: None,
             monitor: [0.0; 2],
             strength: None,
+            bodies: Vec::new(),
         }
     }
 
@@ -132,6 +136,7 @@ impl<M: Material> Problem<M> {
             prescribed: self.prescribed,
             monitor: self.monitor,
             strength: self.strength,
+            bodies: self.bodies,
         }
     }
 }

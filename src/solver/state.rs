@@ -5,7 +5,7 @@
 use super::boundary::Loads;
 use super::layout::Layout;
 use super::problem::{Formulation, InitialStress, Problem};
-use super::{SetupError, evs, locate, reorder};
+use super::{SetupError, contact, evs, locate, reorder};
 use crate::material::Material;
 use crate::mesh::Mesh;
 use crate::particles::Particles;
@@ -78,6 +78,8 @@ pub struct Solver<M: Material, const NODES: usize> {
     pub steps: u64,
     /// The particles' strengths come from a random field (and are output).
     pub random_strength: bool,
+    /// Rigid bodies in contact with the material.
+    pub bodies: contact::Bodies,
 }
 
 impl<M: Material, const NODES: usize> Solver<M, NODES> {
@@ -94,6 +96,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             prescribed,
             monitor,
             strength,
+            bodies,
         } = problem;
         let n_nodes = mesh.n_nodes();
         let n_p = particles.len();
@@ -172,6 +175,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             monitor,
             steps: 0,
             random_strength: false,
+            bodies: contact::Bodies::new(bodies, &mesh),
             mesh,
             particles,
         };
@@ -196,6 +200,9 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
         if let Some(p) = prescribed {
             s.loads.prescribed = p.nodes;
             s.loads.width = p.width;
+        }
+        if let Some(b) = s.bodies.driven() {
+            s.loads.width = b.width;
         }
         if let Some(g) = gravity
             && g.initial_stress == InitialStress::K0
@@ -244,9 +251,13 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
         g.active.sort_unstable();
     }
 
-    /// Settlement of the monitored particle (downward positive).
+    /// Settlement of the monitored particle (downward positive), or the
+    /// travel of the body the steps move.
     pub fn settlement(&self) -> f64 {
-        -self.displacement[self.monitor][1]
+        match self.bodies.driven() {
+            Some(b) => b.travel(),
+            None => -self.displacement[self.monitor][1],
+        }
     }
 
     /// Start a new stage: displacements from zero.
@@ -254,6 +265,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
         for u in self.displacement.iter_mut().chain(&mut self.grid.u) {
             *u = [0.0; 2];
         }
+        self.bodies.reset_stage();
     }
 
     /// Each particle's strength (Tresca: c), Pa, or NaN where it has none.

@@ -1,0 +1,98 @@
+//! Rigid bodies in contact with deformable material, against closed forms:
+//! a block sliding down a rigid incline under Coulomb friction, and at rest
+//! where friction holds it; and the case errors a body can give.
+
+use mpm::case::Case;
+use mpm::material::Elastic;
+use mpm::solver::{Explicit, Solver};
+mod common;
+
+/// An elastic block (the block's "air" layer, 0.3 m on 2 m) resting on a
+/// held rigid floor (its "soil"), contact `contact`: tilting gravity by
+/// `theta` makes the floor an incline.
+fn incline(contact: &str) -> Case {
+    let text = format!(
+        r#"
+[mesh.block]
+width = 2.0
+height = 0.2
+h = 0.1
+cells = "quad"
+footing = 0.5
+air = 0.3
+[particles]
+per_cell = 4
+[[materials]]
+group = "air"
+model = "elastic"
+E = 50e6
+nu = 0.3
+density = 2000.0
+[[bodies]]
+group = "soil"
+type = "rigid"
+density = 2400.0
+velocity = [0.0, 0.0]
+{contact}
+[solver]
+mode = "large"
+evs = false
+"#
+    );
+    Case::parse(std::path::Path::new("incline.toml"), &text, &[]).unwrap()
+}
+
+/// The block's mean velocity along the incline at `t1` and `t2`, s, with
+/// gravity g at `theta` from the vertical and no damping.
+fn slide(case: &Case, theta: f64, t1: f64, t2: f64) -> (f64, f64) {
+    let (mut s, _): (Solver<Elastic, 4>, _) = common::solver(case);
+    let g = 9.81;
+    s.loads.gravity = [g * theta.sin(), -g * theta.cos()];
+    let mut e = Explicit::new(&s, 0.5, false, 0.0);
+    let mean_vx = |s: &Solver<Elastic, 4>| {
+        let p = &s.particles;
+        let m: f64 = p.mass.iter().sum();
+        p.mass.iter().zip(&p.velocity).map(|(m, v)| m * v[0]).sum::<f64>() / m
+    };
+    let (n1, n2) = ((t1 / e.dt).round() as u64, (t2 / e.dt).round() as u64);
+    let mut v1 = 0.0;
+    for k in 1..=n2 {
+        e.step(&mut s).unwrap();
+        if k == n1 {
+            v1 = mean_vx(&s);
+        }
+    }
+    (v1 / (n1 as f64 * e.dt), (mean_vx(&s) - v1) / ((n2 - n1) as f64 * e.dt))
+}
+
+#[test]
+fn a_block_slides_down_an_incline_at_g_sin_minus_mu_g_cos() {
+    let g = 9.81;
+    for (theta_deg, mu) in [(30.0f64, 0.3), (30.0, 0.0), (45.0, 0.5)] {
+        let theta = theta_deg.to_radians();
+        let contact = if mu > 0.0 {
+            format!("contact = \"coulomb\"\nfriction = {mu}")
+        } else {
+            "contact = \"frictionless\"".to_string()
+        };
+        let (_, a) = slide(&incline(&contact), theta, 0.02, 0.1);
+        let exact = g * (theta.sin() - mu * theta.cos());
+        eprintln!("theta {theta_deg} mu {mu}: a = {a:.4} m/s2, exact {exact:.4}");
+        assert!(
+            (a / exact - 1.0).abs() < 0.01,
+            "theta {theta_deg}, mu {mu}: a = {a}, exact {exact}"
+        );
+    }
+}
+
+#[test]
+fn friction_holds_a_block_where_tan_theta_is_below_mu() {
+    let theta = 10f64.to_radians();
+    let (a1, a2) = slide(&incline("contact = \"coulomb\"\nfriction = 0.3"), theta, 0.02, 0.1);
+    let free = 9.81 * theta.sin();
+    // against the frictionless acceleration: at rest, bar the elastic ringing
+    assert!(a1.abs() < 0.01 * free && a2.abs() < 0.01 * free, "{a1} {a2} against {free}");
+    // and a tied block, the same
+    let (_, a) = slide(&incline("contact = \"tied\""), theta, 0.02, 0.1);
+    assert!(a.abs() < 0.01 * free, "tied: {a}");
+}
