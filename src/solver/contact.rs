@@ -94,6 +94,8 @@ pub struct RigidBody {
     /// where the soil's surface is flat, and at a wall's top, where the
     /// wall's face is.
     normal: Vec<[f64; 2]>,
+    /// Per mesh node: the first pass found it sticking.
+    stuck: Vec<bool>,
     present: Vec<bool>,
     /// The nodes where `present` is set.
     nodes: Vec<u32>,
@@ -129,6 +131,7 @@ impl RigidBody {
             force: [0.0; 2],
             grad: vec![[0.0; 2]; n],
             normal: vec![[0.0; 2]; n],
+            stuck: vec![false; n],
             present: vec![false; n],
             nodes: Vec::with_capacity(n),
         }
@@ -139,6 +142,7 @@ impl RigidBody {
         for &n in &self.nodes {
             self.present[n as usize] = false;
             self.grad[n as usize] = [0.0; 2];
+            self.stuck[n as usize] = false;
         }
         self.nodes.clear();
         for i in 0..self.x.len() {
@@ -162,14 +166,19 @@ impl RigidBody {
 
     /// The soil's velocity change at a node of soil mass `m`, trial
     /// velocity `v` and free directions `free`, or None where there is no
-    /// contact. `dt` turns an adhesion into a velocity.
+    /// contact. `dt` turns an adhesion into a velocity. The first pass
+    /// (on the accelerations) decides whether the node sticks; the second
+    /// (on the re-mapped velocities) keeps that decision: it takes out any
+    /// approach again, and a stuck node's slip, but adds no friction of its
+    /// own (over-counting it slowed a block on a 45 degree incline by 6%).
     fn correction(
-        &self,
+        &mut self,
         n: usize,
         v: [f64; 2],
         m: f64,
         free: [f64; 2],
         dt: f64,
+        first: bool,
     ) -> Option<[f64; 2]> {
         if !self.present[n] || m <= 0.0 {
             return None;
@@ -177,6 +186,9 @@ impl RigidBody {
         let rel = [v[0] - self.velocity[0], v[1] - self.velocity[1]];
         if self.interface == Interface::Tied {
             return Some([-rel[0] * free[0], -rel[1] * free[1]]);
+        }
+        if first {
+            self.stuck[n] = false;
         }
         // into the body; a fixed direction is a symmetry plane, across which
         // the mirrored bodies' gradients cancel
@@ -189,19 +201,29 @@ impl RigidBody {
         }
         let normal = [gx / norm, gy / norm];
         let vn = rel[0] * normal[0] + rel[1] * normal[1];
-        if vn <= 0.0 {
-            return None; // separating: free
-        }
         let tangential = [rel[0] - vn * normal[0], rel[1] - vn * normal[1]];
         let vt = tangential[0].hypot(tangential[1]);
         // the share of the tangential velocity taken out
-        let stick = match self.interface {
-            Interface::Tied => 1.0,
-            Interface::Frictionless => 0.0,
-            Interface::Coulomb { mu } => (mu * vn / vt).min(1.0),
-            Interface::Adhesion { shear } => (shear * length * dt / (m * vt)).min(1.0),
+        let stick = if first {
+            if vn <= 0.0 {
+                return None; // separating: free
+            }
+            let limit = match self.interface {
+                Interface::Tied => f64::INFINITY,
+                Interface::Frictionless => 0.0,
+                Interface::Coulomb { mu } => mu * vn,
+                Interface::Adhesion { shear } => shear * length * dt / m,
+            };
+            self.stuck[n] = vt <= limit;
+            if vt > 0.0 { (limit / vt).min(1.0) } else { 0.0 }
+        } else if self.stuck[n] {
+            1.0
+        } else if vn > 0.0 {
+            0.0
+        } else {
+            return None;
         };
-        let stick = if vt > 0.0 { stick } else { 0.0 };
+        let vn = vn.max(0.0);
         Some([
             (-vn * normal[0] - stick * tangential[0]) * free[0],
             (-vn * normal[1] - stick * tangential[1]) * free[1],
@@ -334,7 +356,7 @@ impl Bodies {
                     momentum[n][0] / m + dt * acc[n][0],
                     momentum[n][1] / m + dt * acc[n][1],
                 ];
-                let Some(dv) = b.correction(n, v, m, soil.free[n], dt) else {
+                let Some(dv) = b.correction(n, v, m, soil.free[n], dt, true) else {
                     continue;
                 };
                 let f = [m * dv[0] / dt, m * dv[1] / dt];
@@ -362,20 +384,22 @@ impl Bodies {
     /// Contact on the nodal velocities re-mapped from the particles (MUSL):
     /// the same correction, with the displacement increments that follow.
     pub fn on_velocities(
-        &self,
+        &mut self,
         soil: &SoilNodes,
         velocity: &mut [[f64; 2]],
         du: &mut [[f64; 2]],
         u: &mut [[f64; 2]],
         dt: f64,
     ) {
-        for b in &self.list {
-            for &n in &b.nodes {
-                let n = n as usize;
+        for b in &mut self.list {
+            for k in 0..b.nodes.len() {
+                let n = b.nodes[k] as usize;
                 if !soil.active[n] {
                     continue;
                 }
-                if let Some(dv) = b.correction(n, velocity[n], soil.mass[n], soil.free[n], dt) {
+                if let Some(dv) =
+                    b.correction(n, velocity[n], soil.mass[n], soil.free[n], dt, false)
+                {
                     for d in 0..2 {
                         velocity[n][d] += dv[d];
                         du[n][d] += dt * dv[d];
