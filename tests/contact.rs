@@ -114,3 +114,137 @@ fn friction_holds_a_block_where_tan_theta_is_below_mu() {
         assert!(a.abs() < 0.01 * free, "{contact}: {a} against {free}");
     }
 }
+
+/// The error a case on the wall mesh gives, with `bodies` as its bodies
+/// and `extra` appended; the material is on `material`.
+fn wall_case_error(material: &str, bodies: &str, extra: &str) -> String {
+    let mesh = common::root().join("meshes/wall-quad-0.2.msh");
+    let text = format!(
+        r#"
+[mesh]
+file = "{}"
+[[materials]]
+group = "{material}"
+model = "tresca"
+E = 20e6
+nu = 0.49
+density = 2000.0
+cohesion = 10e3
+{bodies}
+{extra}
+"#,
+        mesh.display()
+    );
+    let file = std::path::Path::new("bodies.toml");
+    let e = match Case::parse(file, &text, &[]) {
+        Err(e) => e,
+        Ok(case) => match mpm::case::problem::setup(&case, file) {
+            Err(e) => e,
+            Ok(_) => panic!("accepted: {bodies} {extra}"),
+        },
+    };
+    let e = e.to_string();
+    assert!(!e.contains('\n'), "one line: {e}");
+    e
+}
+
+const BACK: &str = "[[bodies]]\ngroup = \"back\"\ntype = \"rigid\"\ndensity = 2400.0\n";
+
+#[test]
+fn bad_bodies_are_errors_naming_the_group_and_what_is_wrong() {
+    let cases: &[(&str, String, &str, &[&str])] = &[
+        // a group with no cells: no particles
+        (
+            "soil",
+            "[[bodies]]\ngroup = \"face\"\ntype = \"rigid\"\ndensity = 2400.0\ncontact = \"frictionless\"".into(),
+            "",
+            &["bodies[0].group", "\"face\"", "no 2D group"],
+        ),
+        (
+            "wall",
+            format!("{BACK}contact = \"frictionless\""),
+            "",
+            &["bodies[0].group", "\"back\"", "never touches"],
+        ),
+        (
+            "soil",
+            format!("{BACK}velocity = [1.0, 0.0]\nforce = [1.0, 0.0]"),
+            "[displacement]\nincrement = 1e-3\nmax = 1e-2",
+            &["bodies[0].force", "\"back\"", "both a velocity and a force"],
+        ),
+        (
+            "soil",
+            format!("{BACK}contact = \"coulomb\"\nfriction = -0.1"),
+            "",
+            &["bodies[0].friction", "\"back\"", "must be 0 or more"],
+        ),
+        (
+            "soil",
+            format!("{BACK}contact = \"frictionless\""),
+            "[solver]\nscheme = \"implicit\"",
+            &["bodies[0].type", "\"back\"", "explicit only"],
+        ),
+        (
+            "soil",
+            "[[bodies]]\ngroup = \"soil\"\ntype = \"deformable\"\ncontact = \"frictionless\"".into(),
+            "",
+            &["bodies[0].contact", "\"soil\"", "tied"],
+        ),
+        (
+            "soil",
+            format!("{BACK}velocity = [1.0, 0.0]"),
+            "",
+            &["bodies[0].velocity", "no [displacement] steps"],
+        ),
+        (
+            "soil",
+            format!("{BACK}contact = \"frictionless\"\n[[bodies]]\ngroup = \"back\"\ntype = \"rigid\"\ndensity = 1.0"),
+            "",
+            &["bodies[1].group", "given twice"],
+        ),
+    ];
+    for (material, bodies, extra, want) in cases {
+        let e = wall_case_error(material, bodies, extra);
+        for w in *want {
+            assert!(e.contains(w), "{w:?} not in: {e}");
+        }
+    }
+}
+
+/// The wall's thrust against Rankine's (the full runs are in
+/// scripts/contact.py): pushed 10 mm into the soil, the passive thrust is
+/// within 3%, and the summary and bodies.csv say it.
+#[test]
+fn a_smooth_wall_pushed_into_tresca_soil_carries_rankines_passive_thrust() {
+    let file = common::root().join("cases/wall-passive.toml");
+    let case = Case::read(
+        &file,
+        &[
+            "displacement.max=0.012".into(),
+            "displacement.increment=2e-3".into(),
+        ],
+    )
+    .unwrap();
+    let (summary, out) = common::run_quietly(&case, &file, "wall-passive");
+    let w = summary.wall.expect("a wall's thrust");
+    assert!(w.thrust_error.abs() < 0.03, "{w:?}");
+    assert!(
+        (w.rankine_kn_per_m - (0.5 * 19.62 * 16.0 + 80.0)).abs() < 1e-9,
+        "{w:?}"
+    );
+    let rows = std::fs::read_to_string(out.join("bodies.csv")).unwrap();
+    let last: Vec<&str> = rows
+        .lines()
+        .filter(|l| l.contains(",wall,"))
+        .last()
+        .unwrap()
+        .split(',')
+        .collect();
+    // the wall pushed along +x: the soil pushes it back along -x
+    let fx: f64 = last[3].parse().unwrap();
+    assert!(
+        (fx + w.thrust_kn_per_m).abs() < 1e-6 * w.thrust_kn_per_m,
+        "{fx} {w:?}"
+    );
+    assert_eq!(summary.bodies.len(), 2);
+}
