@@ -64,4 +64,5 @@ Physical Curve("bottom") = {1};
 Physical Curve("far") = {2, 9, 14};
 Physical Curve("surface") = {3};
 Physical Curve("base") = {4};
+Physical Curve("top") = {7};
 Physical Curve("symmetry") = {5, 6, 11};

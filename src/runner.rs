@@ -238,7 +238,9 @@ impl Job<'_> {
             &folder.frames.deformable,
         );
         let over_c = |q: Option<f64>| q.zip(cohesion).map(|(q, c)| q / c);
-        let qu_over_c = over_c(ultimate.tangent);
+        // a wall's reaction is a thrust, not a bearing pressure
+        let footing = case.reference.is_none_or(|r| r.qu_over_c().is_some());
+        let qu_over_c = over_c(ultimate.tangent).filter(|_| footing);
         let compute = (wall - folder.write_seconds).max(1e-9);
         let steps = solver.steps;
         let summary = Summary {

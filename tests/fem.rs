@@ -91,9 +91,11 @@ pub fn fem_solve<M: Material, const NODES: usize>(s: &Solver<M, NODES>) -> (Vec<
     // FEM: K = sum V_p B_p^T D B_p over the quadrature points, f = the same
     // nodal forces the solver applies (m_i g, the consistent pressure load)
     let n = s.mesh.n_nodes();
-    let d = s.materials[0].elastic().matrix();
     let mut k = vec![vec![0.0; 2 * n]; 2 * n];
     for i in 0..s.particles.len() {
+        let d = s.materials[s.particles.material[i] as usize]
+            .elastic()
+            .matrix();
         let nodes = s.shape.cell_nodes[s.particles.cell[i] as usize];
         let g = s.shape.grad[i];
         let v = s.particles.volume[i];
@@ -229,4 +231,85 @@ fn newton_is_linear_fem_on_gmsh_triangles_and_quads() {
         "Gmsh quads",
     );
     newton_against_fem::<3>(&case("tri", 1, "uniform"), "block triangles");
+}
+
+/// An elastic concrete footing (E = 30 GPa) as a deformable body, tied to
+/// elastic soil, under a pressure on its top: Gmsh's quads with particles at
+/// the Gauss points, so FEM of the same two-material mesh is the answer.
+/// Dynamic relaxation across a 3000-fold stiffness contrast must still end
+/// at FEM's settlement.
+#[test]
+fn an_elastic_footing_tied_to_elastic_soil_settles_as_fem_says() {
+    let mesh = common::root().join("meshes/footing-body-quad-0.2.msh");
+    let text = format!(
+        r#"
+[mesh]
+file = "{}"
+[particles]
+per_cell = 4
+placement = "gauss"
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 10e6
+nu = 0.3
+density = 2000.0
+[[materials]]
+group = "footing"
+model = "elastic"
+E = 30e9
+nu = 0.2
+density = 2400.0
+[[bodies]]
+group = "footing"
+type = "deformable"
+[[fixities]]
+group = "symmetry"
+x = true
+[[fixities]]
+group = "far"
+x = true
+[[fixities]]
+group = "bottom"
+x = true
+y = true
+[load]
+group = "top"
+on = "nodes"
+increment = 100e3
+max = 100e3
+[solver]
+mode = "small"
+evs = false
+"#,
+        mesh.display()
+    );
+    let case = Case::parse(std::path::Path::new("footing.toml"), &text, &[]).unwrap();
+    let (mut s, mut dr): (Solver<Elastic, 4>, _) = common::solver(&case);
+    dr.force_tolerance = 1e-6;
+    dr.energy_tolerance = 1e-12;
+    dr.max_steps = 2_000_000;
+    s.loads.pressure = 100e3;
+    let r = dr.equilibrate(&mut s, Stage::Gravity, &|| false).unwrap();
+    assert!(r.converged, "no equilibrium in {} steps", r.iterations);
+    let (free, u) = fem_solve(&s);
+    // the settlement of the footing's top centre, node (0, 5.4)
+    let top = (0..s.mesh.n_nodes())
+        .find(|&n| (s.mesh.nodes[n][0]).abs() < 1e-9 && (s.mesh.nodes[n][1] - 5.4).abs() < 1e-9)
+        .unwrap();
+    let k = free.iter().position(|&q| q == 2 * top + 1).unwrap();
+    let (mpm, fem) = (s.grid.u[top][1], u[k]);
+    eprintln!(
+        "{} steps: settlement {mpm:.6e} m, FEM {fem:.6e} m",
+        r.iterations
+    );
+    assert!(
+        fem < 0.0 && (mpm / fem - 1.0).abs() < 0.02,
+        "{mpm} against {fem}"
+    );
+    let error = against_fem_solve(&s);
+    assert!(
+        error < 0.02,
+        "nodal displacements differ from FEM by {error:e}"
+    );
 }

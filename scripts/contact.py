@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""Soil-structure benchmarks with rigid bodies in contact (issue 14):
+
+- a rigid strip footing pushed into Tresca clay, smooth and rough (adhesion
+  c), on Gmsh's 0.2 m quads and 0.2 m triangles: q_u/c from the plateau of
+  the reaction against pi + 2;
+- a smooth rigid wall moved away from and into Tresca soil: the thrust
+  against Rankine's active (tension cut off) and passive thrusts.
+
+    python3 scripts/contact.py                 # all, 2 at a time
+    python3 scripts/contact.py --only wall     # the walls alone
+
+Prints a table and writes results/contact/contact.{csv,md} and a plot of
+the footing curves. The incline and the elastic footing are tests
+(tests/contact.rs, tests/fem.rs).
+"""
+import argparse
+import csv
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+
+common.ensure_venv()
+
+OUT = os.path.join(common.ROOT, "results", "contact")
+CASES = os.path.join(common.ROOT, "cases")
+TRI = "mesh.file=" + os.path.join(common.ROOT, "meshes", "footing-body-tri-0.2.msh")
+
+SPECS = [
+    ("footing-smooth-quad", "footing-rigid-smooth.toml", []),
+    ("footing-rough-quad", "footing-rigid-rough.toml", []),
+    ("footing-smooth-tri", "footing-rigid-smooth.toml", [TRI]),
+    ("footing-rough-tri", "footing-rigid-rough.toml", [TRI]),
+    ("wall-active", "wall-active.toml", []),
+    ("wall-passive", "wall-passive.toml", []),
+]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--only", choices=["footing", "wall"])
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--out", default=OUT)
+    a = ap.parse_args()
+    common.build()
+    specs = [(n, a.out, os.path.join(CASES, c), s) for n, c, s in SPECS if not a.only or n.startswith(a.only)]
+    results = common.run_all(a.jobs, specs)
+    rows = []
+    for (name, _, _, _), r in zip(specs, results):
+        if "wall" in name:
+            value, ref = r.get("thrust_kn_per_m"), r.get("rankine_kn_per_m")
+            what = "thrust kN/m"
+        else:
+            value, ref = r.get("qu_over_c"), common.PI2
+            what = "q_u/c"
+        err = 100 * (value / ref - 1) if value and ref else float("nan")
+        rows.append({"run": name, "measure": what, "value": value, "reference": ref,
+                     "error_percent": err, "cells": r.get("cells"), "particles": r.get("particles"),
+                     "wall_s": r["wall"]})
+    os.makedirs(a.out, exist_ok=True)
+    with open(os.path.join(a.out, "contact.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    lines = ["| run | measure | value | reference | error | cells | wall s |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        v = f"{r['value']:.3f}" if r["value"] else "not reached"
+        lines.append(f"| {r['run']} | {r['measure']} | {v} | {r['reference']:.3f} | {r['error_percent']:+.2f}% "
+                     f"| {r['cells']} | {r['wall_s']:.1f} |")
+    text = "\n".join(lines)
+    print(text)
+    with open(os.path.join(a.out, "contact.md"), "w") as f:
+        f.write(text + "\n")
+    feet = [r for (n, _, _, _), r in zip(specs, results) if n.startswith("footing")]
+    if feet:
+        common.plot_curves(feet, os.path.join(a.out, "footing.png"), "rigid footing in contact, 0.2 m cells",
+                           xmax=0.06)
+
+
+if __name__ == "__main__":
+    main()
