@@ -235,8 +235,7 @@ fn a_smooth_wall_pushed_into_tresca_soil_carries_rankines_passive_thrust() {
     let rows = std::fs::read_to_string(out.join("bodies.csv")).unwrap();
     let last: Vec<&str> = rows
         .lines()
-        .filter(|l| l.contains(",wall,"))
-        .last()
+        .rfind(|l| l.contains(",wall,"))
         .unwrap()
         .split(',')
         .collect();
@@ -247,4 +246,120 @@ fn a_smooth_wall_pushed_into_tresca_soil_carries_rankines_passive_thrust() {
         "{fx} {w:?}"
     );
     assert_eq!(summary.bodies.len(), 2);
+}
+
+/// The rigid footing of meshes/footing-body on elastic soil, its motion
+/// `motion` (keys of its [[bodies]] table), and the rest of the case `rest`.
+fn footing_on_elastic_soil(motion: &str, rest: &str) -> Case {
+    let mesh = common::root().join("meshes/footing-body-quad-0.2.msh");
+    let text = format!(
+        r#"
+[mesh]
+file = "{}"
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 20e6
+nu = 0.3
+density = 1800.0
+[[bodies]]
+group = "footing"
+type = "rigid"
+density = 2400.0
+contact = "frictionless"
+{motion}
+[[fixities]]
+group = "symmetry"
+x = true
+[[fixities]]
+group = "far"
+x = true
+[[fixities]]
+group = "bottom"
+x = true
+y = true
+[gravity]
+enabled = true
+initial_stress = "k0"
+[solver]
+mode = "small"
+evs = false
+force_tolerance = 1e-4
+energy_tolerance = 1e-4
+[output]
+every = 1
+{rest}
+"#,
+        mesh.display()
+    );
+    Case::parse(std::path::Path::new("footing.toml"), &text, &[]).unwrap()
+}
+
+/// The footing's weight per metre of the half model: 1 m x 0.4 m of
+/// 2400 kg/m3.
+const FOOTING_WEIGHT: f64 = 2400.0 * 0.4 * 9.81;
+
+#[test]
+fn a_free_rigid_footing_rests_on_the_soil_with_its_weight() {
+    let case = footing_on_elastic_soil("", "");
+    let file = std::path::Path::new("free.toml");
+    let (summary, _) = common::run_quietly(&case, file, "free-footing");
+    let b = &summary.bodies[0];
+    let f = b.force.expect("a rigid body's force");
+    // the soil holds the footing up: its push is the weight
+    assert!(
+        (f[1] / FOOTING_WEIGHT - 1.0).abs() < 0.01,
+        "{f:?} against {FOOTING_WEIGHT}"
+    );
+    assert!(f[0].abs() < 1e-3 * FOOTING_WEIGHT, "{f:?}");
+    // displacements count from the end of the self-weight stage
+    assert_eq!(b.displacement, [0.0; 2]);
+}
+
+#[test]
+fn a_rigid_footing_under_a_prescribed_force_carries_it_and_its_weight() {
+    let case = footing_on_elastic_soil(
+        "force = [0.0, -1.0]",
+        "[load]\nincrement = 50e3\nmax = 100e3",
+    );
+    let file = std::path::Path::new("force.toml");
+    let (summary, out) = common::run_quietly(&case, file, "force-footing");
+    let f = summary.bodies[0].force.unwrap();
+    // 100 kPa over the half-width of 1 m, and the weight
+    let want = 100e3 * 1.0 + FOOTING_WEIGHT;
+    assert!((f[1] / want - 1.0).abs() < 0.01, "{f:?} against {want}");
+    // the curve is the pressure against the footing's own settlement, linear
+    let csv = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
+    let s: Vec<f64> = csv
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(s.len(), 2);
+    assert!(s[0] > 0.0 && (s[1] / s[0] - 2.0).abs() < 0.02, "{s:?}");
+}
+
+#[test]
+fn contact_gives_the_same_bits_on_1_and_2_threads() {
+    let file = common::root().join("cases/footing-rigid-rough.toml");
+    let mut outs = Vec::new();
+    for threads in [1, 2] {
+        let sets = [
+            "displacement.max=0.003".to_string(),
+            format!("solver.threads={threads}"),
+        ];
+        let case = Case::read(&file, &sets).unwrap();
+        let (_, out) = common::run_quietly(&case, &file, &format!("threads-{threads}"));
+        outs.push(out);
+    }
+    for f in [
+        "load_displacement.csv",
+        "bodies.csv",
+        "grid_0001.vtu",
+        "particles_0001.vtu",
+    ] {
+        let a = std::fs::read(outs[0].join(f)).unwrap();
+        let b = std::fs::read(outs[1].join(f)).unwrap();
+        assert!(a == b, "{f} differs between 1 and 2 threads");
+    }
 }
