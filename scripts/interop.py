@@ -292,6 +292,7 @@ def main():
     import run_checks  # noqa: E402
     run_checks.check_all(mpm, check, tmp, same_readers)
     run_checks.check_killed_run(MPM, check, tmp)
+    run_checks.check_bodies(mpm, check, tmp, same_readers)
     paraview(tmp)
     print(f"{CHECKS[0] - len(FAILS)} passed, {len(FAILS)} failed")
     sys.exit(1 if FAILS else 0)

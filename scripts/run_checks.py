@@ -9,6 +9,7 @@ import csv
 import json
 import os
 
+import meshio
 import numpy as np
 import pyvista as pv
 
@@ -123,3 +124,29 @@ def check_killed_run(mpm_path, check, tmp):
     whole = all(len(r) == len(table.fieldnames) and None not in r.values() and None not in r for r in rows)
     check(len(rows) >= 5 and whole, f"{out}: whole CSV rows after the kill")
     print(f"ok killed run: {len(times)} frames and {len(rows)} rows read back")
+
+
+def check_bodies(mpm, check, tmp, same_readers):
+    """A rigid footing in contact: the body frames and the grid's contact
+    forces read by VTK and meshio, the PVD time the settlement in mm, and
+    the body's force in bodies.csv the opposite of the contact forces'."""
+    out = os.path.join(tmp, "run-body")
+    mpm("run", "-q", os.path.join(ROOT, "cases", "footing-rigid-smooth.toml"), "--set", "displacement.max=0.004",
+        "--set", "output.every=1", "--out", out)
+    for name in ("particles", "grid", "bodies"):
+        times = list(pv.get_reader(os.path.join(out, f"{name}.pvd")).time_values)
+        check(times == [0.0, 1.0, 2.0, 3.0, 4.0], f"{out}: {name}.pvd times are the settlements in mm: {times}")
+    rows = [r for r in csv.DictReader(open(os.path.join(out, "bodies.csv"))) if r["body"] == "footing"]
+    check(len(rows) == 5, f"{out}: a bodies.csv row per step: {len(rows)}")
+    for k, row in enumerate(rows):
+        for f in (f"bodies_{k:04d}.vtu", f"grid_{k:04d}.vtu"):
+            same_readers(os.path.join(out, f))
+        b = pv.read(os.path.join(out, f"bodies_{k:04d}.vtu"))
+        uy = np.asarray(b.point_data["displacement"])[:, 1]
+        check(np.allclose(uy, float(row["displacement_y_m"]), rtol=0, atol=1e-12) and abs(uy[0] + k * 1e-3) < 1e-9,
+              f"{out} frame {k}: the body's particles moved down {k} mm: {uy[0]}")
+        check("body:footing" in b.field_data, f"{out}: the body's name in the field data")
+        g = meshio.read(os.path.join(out, f"grid_{k:04d}.vtu"))
+        fy = g.point_data["contact_force"][:, 1].sum() / 1e3
+        check(abs(fy + float(row["force_y_kn_per_m"])) <= 1e-9 * max(1.0, abs(fy)),
+              f"{out} frame {k}: contact forces on the grid {fy} kN/m balance the body's {row['force_y_kn_per_m']}")

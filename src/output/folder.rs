@@ -36,6 +36,7 @@ pub struct RunFolder {
     body_rows: String,
     particles_pvd: Pvd,
     grid_pvd: Pvd,
+    bodies_pvd: Pvd,
     frame_count: usize,
     last_framed: Option<usize>,
     pub progress: Progress,
@@ -112,6 +113,7 @@ impl RunFolder {
             body_rows: String::from(BODY_CSV_HEADER),
             particles_pvd: Pvd::new(dir.join("particles.pvd")),
             grid_pvd: Pvd::new(dir.join("grid.pvd")),
+            bodies_pvd: Pvd::new(dir.join("bodies.pvd")),
             frame_count: 0,
             last_framed: None,
             progress,
@@ -129,7 +131,7 @@ impl RunFolder {
             return Ok(());
         }
         let t = Instant::now();
-        let time = view.pressure / 1e3;
+        let time = view.level;
         if self.frames.particles {
             let name = format!("particles_{:04}.vtu", self.frame_count);
             write_vtu(&self.dir.join(&name), &self.particle_grid(view, time))?;
@@ -139,6 +141,11 @@ impl RunFolder {
             let name = format!("grid_{:04}.vtu", self.frame_count);
             write_vtu(&self.dir.join(&name), &grid_frame(view, time))?;
             self.grid_pvd.push(time, name)?;
+        }
+        if self.frames.particles && !view.bodies.is_empty() {
+            let name = format!("bodies_{:04}.vtu", self.frame_count);
+            write_vtu(&self.dir.join(&name), &bodies_frame(view, time))?;
+            self.bodies_pvd.push(time, name)?;
         }
         self.frame_count += 1;
         self.last_framed = Some(load_step);
@@ -274,6 +281,44 @@ pub fn deviatoric(s: &[f64; 4]) -> f64 {
     let p = (s[0] + s[1] + s[3]) / 3.0;
     let (dx, dy, dz) = (s[0] - p, s[1] - p, s[3] - p);
     (1.5 * (dx * dx + dy * dy + dz * dz + 2.0 * s[2] * s[2])).sqrt()
+}
+
+/// The rigid bodies' particles, each with its body and the body's
+/// displacement (names in the field data, as the materials').
+fn bodies_frame<'a>(v: &View<'a>, time: f64) -> Vtu<'a> {
+    let list = &v.bodies.list;
+    let x: Vec<[f64; 2]> = list.iter().flat_map(|b| b.x.iter().copied()).collect();
+    let mut g = Vtu::points_as_vertices(&x);
+    g.time = Some(time);
+    let names: Vec<&str> = list.iter().map(|b| b.name.as_str()).collect();
+    g.field_data = id_names("body", &names);
+    let each = |f: &dyn Fn(usize) -> Vec<f64>| -> Vec<f64> {
+        list.iter()
+            .enumerate()
+            .flat_map(|(k, b)| std::iter::repeat_n(f(k), b.x.len()).flatten())
+            .collect()
+    };
+    g.point_data.push(Array::new(
+        "body",
+        1,
+        Values::I32(Cow::Owned(
+            list.iter()
+                .enumerate()
+                .flat_map(|(k, b)| std::iter::repeat_n(k as i32, b.x.len()))
+                .collect(),
+        )),
+    ));
+    g.point_data.push(Array::owned_f64(
+        "displacement",
+        3,
+        each(&|k| vec![list[k].displacement[0], list[k].displacement[1], 0.0]),
+    ));
+    g.point_data.push(Array::owned_f64(
+        "velocity",
+        3,
+        each(&|k| vec![list[k].velocity[0], list[k].velocity[1], 0.0]),
+    ));
+    g
 }
 
 /// The grid: the mesh with its groups, nodal mass, displacement, velocity,

@@ -119,6 +119,9 @@ pub struct View<'a> {
     pub strength: Option<&'a dyn Fn() -> Vec<f64>>,
     /// The rigid bodies and their contact forces on the grid.
     pub bodies: &'a super::contact::Bodies,
+    /// What the steps have raised: the pressure in kPa, or under
+    /// displacement control the settlement in mm (the frames' time).
+    pub level: f64,
 }
 
 /// What the loading does after a step.
@@ -156,7 +159,25 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             plastic_strain,
             strength: self.random_strength.then_some(strength),
             bodies: &self.bodies,
+            level: if self.displacement_controlled() {
+                self.loads.settlement * 1e3
+            } else {
+                self.loads.pressure / 1e3
+            },
         }
+    }
+}
+
+impl<M: Material, const NODES: usize> Solver<M, NODES> {
+    /// Whether settlement steps drive the loading: prescribed nodes, or a
+    /// rigid body given a velocity.
+    pub fn displacement_controlled(&self) -> bool {
+        !self.loads.prescribed.is_empty()
+            || self
+                .bodies
+                .list
+                .iter()
+                .any(|b| matches!(b.motion, super::contact::Motion::Driven { .. }))
     }
 }
 
