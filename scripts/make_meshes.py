@@ -6,7 +6,8 @@
     python3 scripts/make_meshes.py --quad 0.1 --format 2.2 --binary --out /tmp
 
 Each mesh is meshes/footing-<quad|tri>.geo at cell size h, written as
-<out>/footing-<kind>-<h>.msh.
+<out>/footing-<kind>-<h>.msh; --body and --wall mesh footing-body.geo (quads
+and triangles) and wall.geo (quads) as <out>/<geo>-<kind>-<h>.msh.
 """
 import argparse
 import os
@@ -18,18 +19,24 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 MESHES = os.path.join(HERE, "..", "meshes")
 
 
-def make(kind, h, out, version="4.1", binary=False):
-    """Mesh footing-<kind>.geo at cell size h and write it; returns the path."""
-    gmsh.initialize(["gmsh", "-setnumber", "h", repr(float(h))], readConfigFiles=False)
+def make(kind, h, out, version="4.1", binary=False, geo=None):
+    """Mesh footing-<kind>.geo at cell size h and write it; returns the path.
+    With `geo` (footing-body, wall), that source with quads = 1 or 0, written
+    as <geo>-<kind>-<h>.msh."""
+    args = ["gmsh", "-setnumber", "h", repr(float(h))]
+    if geo:
+        args += ["-setnumber", "quads", "1" if kind == "quad" else "0"]
+    gmsh.initialize(args, readConfigFiles=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.open(os.path.join(MESHES, f"footing-{kind}.geo"))
+        gmsh.open(os.path.join(MESHES, f"{geo}.geo" if geo else f"footing-{kind}.geo"))
         gmsh.model.mesh.generate(2)
         gmsh.option.setNumber("Mesh.MshFileVersion", float(version))
         gmsh.option.setNumber("Mesh.Binary", 1 if binary else 0)
-        path = os.path.join(out, f"footing-{kind}-{h:g}.msh")
+        stem = f"{geo}-{kind}" if geo else f"footing-{kind}"
+        path = os.path.join(out, f"{stem}-{h:g}.msh")
         if "." not in f"{h:g}":
-            path = os.path.join(out, f"footing-{kind}-{h:.1f}.msh")
+            path = os.path.join(out, f"{stem}-{h:.1f}.msh")
         gmsh.write(path)
         return path
     finally:
@@ -40,16 +47,24 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quad", type=float, nargs="*", default=None, help="cell sizes of regular quad meshes")
     ap.add_argument("--tri", type=float, nargs="*", default=None, help="cell sizes of unstructured triangle meshes")
+    ap.add_argument("--body", type=float, nargs="*", default=None,
+                    help="cell sizes of footing-body.geo, in quads and in triangles")
+    ap.add_argument("--wall", type=float, nargs="*", default=None, help="cell sizes of wall.geo, in quads")
     ap.add_argument("--format", default="4.1", choices=["4.1", "2.2"])
     ap.add_argument("--binary", action="store_true")
     ap.add_argument("--out", default=MESHES)
     a = ap.parse_args()
-    if a.quad is None and a.tri is None:
-        a.quad, a.tri = [1.0, 0.5, 0.2], [0.5]
+    if a.quad is None and a.tri is None and a.body is None and a.wall is None:
+        a.quad, a.tri, a.body, a.wall = [1.0, 0.5, 0.2], [0.5], [0.2], [0.2]
     os.makedirs(a.out, exist_ok=True)
     for kind, sizes in (("quad", a.quad or []), ("tri", a.tri or [])):
         for h in sizes:
             print(make(kind, h, a.out, a.format, a.binary), file=sys.stderr)
+    for h in a.body or []:
+        for kind in ("quad", "tri"):
+            print(make(kind, h, a.out, a.format, a.binary, geo="footing-body"), file=sys.stderr)
+    for h in a.wall or []:
+        print(make("quad", h, a.out, a.format, a.binary, geo="wall"), file=sys.stderr)
 
 
 if __name__ == "__main__":
