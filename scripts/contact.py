@@ -9,6 +9,7 @@
 
     python3 scripts/contact.py                 # all, 2 at a time
     python3 scripts/contact.py --only wall     # the walls alone
+    python3 scripts/contact.py --band wall-active:83.7:84.6   # exit 1 outside
 
 Prints a table and writes results/contact/contact.{csv,md} and a plot of
 the footing curves. The incline and the elastic footing are tests
@@ -40,12 +41,13 @@ SPECS = [
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--only", choices=["footing", "wall"])
+    ap.add_argument("--only", nargs="*", help="runs whose names start so (footing, wall, footing-smooth-quad, ...)")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--band", action="append", default=[], help="run:lo:hi, the value's band (exit 1 outside)")
     ap.add_argument("--out", default=OUT)
     a = ap.parse_args()
     common.build()
-    specs = [(n, a.out, os.path.join(CASES, c), s) for n, c, s in SPECS if not a.only or n.startswith(a.only)]
+    specs = [(n, a.out, os.path.join(CASES, c), s) for n, c, s in SPECS if not a.only or any(n.startswith(o) for o in a.only)]
     results = common.run_all(a.jobs, specs)
     rows = []
     for (name, _, _, _), r in zip(specs, results):
@@ -73,10 +75,19 @@ def main():
     print(text)
     with open(os.path.join(a.out, "contact.md"), "w") as f:
         f.write(text + "\n")
+    bad = []
+    for b in a.band:
+        name, lo, hi = b.split(":")
+        v = next((r["value"] for r in rows if r["run"] == name), None)
+        if v is None or not float(lo) <= v <= float(hi):
+            bad.append(f"{name}: {v} outside [{lo}, {hi}]")
+    for m in bad:
+        print("FAILED", m)
     feet = [r for (n, _, _, _), r in zip(specs, results) if n.startswith("footing")]
     if feet:
         common.plot_curves(feet, os.path.join(a.out, "footing.png"), "rigid footing in contact, 0.2 m cells",
                            xmax=0.06)
+    sys.exit(1 if bad else 0)
 
 
 if __name__ == "__main__":
