@@ -70,13 +70,18 @@ pub fn ultimate(records: &[StepRecord], factor: f64) -> Ultimate {
             .next_back(),
         ..Default::default()
     };
+    // the slope dq/ds against the first step's: under load control ds/dq
+    // passing `factor` times its first value; under displacement control
+    // the reaction's slope falling below 1/`factor` of its first, which a
+    // softening reaction (dq < 0) passes too
     let (mut q0, mut s0) = (0.0, 0.0);
     let mut initial = None;
     for r in steps {
-        let slope = (r.settlement - s0) / (r.pressure - q0);
+        let (dq, ds) = (r.pressure - q0, r.settlement - s0);
+        let slope = dq / ds;
         match initial {
             None => initial = Some(slope),
-            Some(i) if slope > factor * i && i > 0.0 => {
+            Some(i) if i > 0.0 && ds > 0.0 && slope * factor < i => {
                 out.tangent = Some(r.pressure);
                 out.tangent_settlement = Some(r.settlement);
                 break;
@@ -169,6 +174,16 @@ mod tests {
             stop_after_collapse(&r, None, TANGENT_FACTOR),
             Control::Continue
         );
+        // a reaction that peaks and softens under displacement control: its
+        // plateau is the first step past the peak
+        let mut r = vec![rec(0, 0.0, 0.0, true)];
+        for (k, q) in [100e3, 190e3, 250e3, 260e3, 259e3, 255e3]
+            .iter()
+            .enumerate()
+        {
+            r.push(rec(k + 1, *q, 1e-3 * (k + 1) as f64, true));
+        }
+        assert_eq!(ultimate(&r, TANGENT_FACTOR).tangent, Some(259e3));
     }
 
     #[test]

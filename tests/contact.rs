@@ -7,29 +7,25 @@ use mpm::material::Elastic;
 use mpm::solver::{Explicit, Solver};
 mod common;
 
-/// An elastic block (the block's "air" layer, 0.3 m on 2 m) resting on a
-/// held rigid floor (its "soil"), contact `contact`: tilting gravity by
-/// `theta` makes the floor an incline.
+/// An elastic block (1 m x 0.3 m) resting on a longer held rigid floor
+/// (meshes/incline.geo), contact `contact`: tilting gravity by `theta`
+/// makes the floor an incline.
 fn incline(contact: &str) -> Case {
+    let mesh = common::root().join("meshes/incline-quad-0.1.msh");
     let text = format!(
         r#"
-[mesh.block]
-width = 2.0
-height = 0.2
-h = 0.1
-cells = "quad"
-footing = 0.5
-air = 0.3
+[mesh]
+file = "{}"
 [particles]
 per_cell = 4
 [[materials]]
-group = "air"
+group = "block"
 model = "elastic"
 E = 1e9
 nu = 0.3
 density = 2000.0
 [[bodies]]
-group = "soil"
+group = "floor"
 type = "rigid"
 density = 2400.0
 velocity = [0.0, 0.0]
@@ -37,7 +33,8 @@ velocity = [0.0, 0.0]
 [solver]
 mode = "large"
 evs = false
-"#
+"#,
+        mesh.display()
     );
     Case::parse(std::path::Path::new("incline.toml"), &text, &[]).unwrap()
 }
@@ -80,11 +77,9 @@ fn slide(case: &Case, theta: f64, t1: f64, t2: f64) -> f64 {
 #[test]
 fn a_block_slides_down_an_incline_at_g_sin_minus_mu_g_cos() {
     let g = 9.81;
-    // frictionless to rounding; with friction the block is slowed more than
-    // Coulomb's mu N: -1.5% at 30 degrees and mu 0.3, -4.7% at 45 and 0.5
-    // (the issue asks 1%: open, see CHANGELOG). The bound catches a lost
-    // or doubled friction, not that.
-    for (theta_deg, mu, tolerance) in [(30.0f64, 0.0, 1e-3), (30.0, 0.3, 0.02), (45.0, 0.5, 0.05)] {
+    // measured: frictionless to 1e-5, -0.31% at 30 degrees and mu 0.3,
+    // -0.90% at 45 degrees and mu 0.5
+    for (theta_deg, mu, tolerance) in [(30.0f64, 0.0, 1e-4), (30.0, 0.3, 0.01), (45.0, 0.5, 0.01)] {
         let theta = theta_deg.to_radians();
         let contact = if mu > 0.0 {
             format!("contact = \"coulomb\"\nfriction = {mu}")

@@ -88,11 +88,13 @@ pub struct RigidBody {
     pub force: [f64; 2],
     /// Per mesh node: the volume gradient where the body has particles.
     grad: Vec<[f64; 2]>,
-    /// Per mesh node: the soil's volume gradient minus the body's, both
-    /// pointing into the body, where both touch: the contact normal
-    /// (Nairn's average of the two gradients), right at a footing's corner,
-    /// where the soil's surface is flat, and at a wall's top, where the
-    /// wall's face is.
+    /// Per mesh node where both touch: the contact normal, into the body:
+    /// the soil's volume gradient or the body's reversed, whichever is
+    /// longer, so the flatter side's. Right at a footing's corner (the
+    /// soil's flat surface), at a wall's top (the wall's face) and under a
+    /// block's corner (the floor); the average of the two tilts at each of
+    /// these, and under a sliding block the tilt lifted it (3% more normal
+    /// force, and friction, at 45 degrees).
     normal: Vec<[f64; 2]>,
     /// Per mesh node: the first pass found it sticking.
     stuck: Vec<bool>,
@@ -308,7 +310,14 @@ impl Bodies {
                         g[1] += soil.volume[i] * shape.grad[i][a][1];
                     }
                 }
-                b.normal[n] = [g[0] - b.grad[n][0], g[1] - b.grad[n][1]];
+                // the longer gradient is the flatter side's: a corner's is
+                // shorter (by about 1/sqrt 2) than a flat face's
+                let own = b.grad[n];
+                b.normal[n] = if g[0].hypot(g[1]) >= own[0].hypot(own[1]) {
+                    g
+                } else {
+                    [-own[0], -own[1]]
+                };
             }
         }
     }
