@@ -10,6 +10,7 @@
     python3 scripts/contact.py                 # all, 2 at a time
     python3 scripts/contact.py --only wall     # the walls alone
     python3 scripts/contact.py --band wall-active:83.7:84.6   # exit 1 outside
+    python3 scripts/contact.py --penetration   # the smooth footing to a settlement of B
 
 Prints a table and writes results/contact/contact.{csv,md} and a plot of
 the footing curves. The incline and the elastic footing are tests
@@ -43,10 +44,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--only", nargs="*", help="runs whose names start so (footing, wall, footing-smooth-quad, ...)")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--penetration", action="store_true",
+                    help="push the smooth footing (0.2 m quads) down 2 m = B in 10 mm steps, and draw the heave")
     ap.add_argument("--band", action="append", default=[], help="run:lo:hi, the value's band (exit 1 outside)")
     ap.add_argument("--out", default=OUT)
     a = ap.parse_args()
     common.build()
+    if a.penetration:
+        return penetration(a.out)
     specs = [(n, a.out, os.path.join(CASES, c), s) for n, c, s in SPECS if not a.only or any(n.startswith(o) for o in a.only)]
     results = common.run_all(a.jobs, specs)
     rows = []
@@ -88,6 +93,50 @@ def main():
         common.plot_curves(feet, os.path.join(a.out, "footing.png"), "rigid footing in contact, 0.2 m cells",
                            xmax=0.06)
     sys.exit(1 if bad else 0)
+
+
+def penetration(out_dir):
+    """The smooth rigid footing pushed down to a settlement of B = 2 m in
+    large deformation: its reaction curve, and the particles at four
+    settlements coloured by their displacement (the heave)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import meshio
+    import numpy as np
+    out = os.path.join(out_dir, "penetration-smooth")
+    r = common.run("penetration-smooth", out_dir, os.path.join(CASES, "footing-rigid-smooth.toml"),
+                   ["displacement.increment=0.01", "displacement.max=2.0", "output.every=50"], threads=0)
+    s, q = common.curve(out)
+    print(f"penetration: {len(s)} steps to {s[-1] if s else 0:.2f} m in {r['wall']:.0f} s; "
+          f"plateau q_u/c = {r.get('qu_over_c')}; stopped: {r.get('stop', {}).get('reason')}")
+    fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
+    ax.plot([0] + s, [0] + q, lw=1.5, label="rigid smooth footing, 0.2 m quads")
+    ax.axhline(common.PI2, color="k", ls="--", lw=1, label="π + 2")
+    ax.set_xlabel("settlement of the footing (m)")
+    ax.set_ylabel("q / c")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, "penetration.png"))
+    plt.close(fig)
+    frames = sorted(f for f in os.listdir(out) if f.startswith("particles_") and f.endswith(".vtu"))
+    picks = frames[1:][:: max(1, len(frames[1:]) // 4)][:4]
+    fig, axes = plt.subplots(1, len(picks), figsize=(4 * len(picks), 4.2), dpi=110, squeeze=False)
+    for ax, f in zip(axes[0], picks):
+        p = meshio.read(os.path.join(out, f))
+        b = meshio.read(os.path.join(out, f.replace("particles_", "bodies_")))
+        u = np.linalg.norm(p.point_data["displacement"][:, :2], axis=1)
+        sc = ax.scatter(p.points[:, 0], p.points[:, 1], c=u, s=2, cmap="viridis", vmin=0, vmax=0.5)
+        ax.scatter(b.points[:, 0], b.points[:, 1], c="k", s=4)
+        settle = -b.point_data["displacement"][0, 1]
+        ax.set_title(f"settlement {settle:.2f} m", fontsize=9)
+        ax.set_xlim(0, 3)
+        ax.set_ylim(2.5, 6.4)
+        ax.set_aspect("equal")
+    fig.colorbar(sc, ax=axes[0].tolist(), label="|u| (m)", shrink=0.8)
+    fig.savefig(os.path.join(out_dir, "heave.png"))
+    plt.close(fig)
 
 
 if __name__ == "__main__":
