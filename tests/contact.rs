@@ -358,3 +358,32 @@ fn contact_gives_the_same_bits_on_1_and_2_threads() {
         assert!(a == b, "{f} differs between 1 and 2 threads");
     }
 }
+
+#[test]
+fn a_deformable_body_reports_its_displacement() {
+    let case = footing_on_elastic_soil("", "");
+    let mut text = case.to_toml().unwrap();
+    // the footing as an elastic material, a deformable body under a pressure
+    text = text.replace("type = \"rigid\"", "type = \"deformable\"");
+    let mut case: Case = toml::from_str(&text).unwrap();
+    case.bodies[0].density = None;
+    case.bodies[0].contact = mpm::case::ContactKind::Tied;
+    let mut footing = case.materials[0].clone();
+    footing.group = "footing".into();
+    footing.density = 2400.0;
+    case.materials.push(footing);
+    case.load = Some(mpm::case::LoadOptions {
+        group: Some("top".into()),
+        on: mpm::solver::LoadOn::Nodes,
+        increment: 50e3,
+        max: 50e3,
+    });
+    let file = std::path::Path::new("deformable.toml");
+    let (summary, out) = common::run_quietly(&case, file, "deformable-footing");
+    let b = &summary.bodies[0];
+    assert_eq!((b.kind, b.force), ("deformable", None));
+    assert!(b.displacement[1] < 0.0, "{b:?}");
+    let rows = std::fs::read_to_string(out.join("bodies.csv")).unwrap();
+    let last = rows.lines().last().unwrap();
+    assert!(last.starts_with("1,footing,deformable,,,"), "{last}");
+}
