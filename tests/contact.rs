@@ -387,3 +387,34 @@ fn a_deformable_body_reports_its_displacement() {
     let last = rows.lines().last().unwrap();
     assert!(last.starts_with("1,footing,deformable,,,"), "{last}");
 }
+
+#[test]
+fn a_rerun_into_the_same_folder_leaves_no_frames_of_the_earlier_run() {
+    use mpm::runner::{RunOptions, run};
+    let file = std::path::Path::new("rerun.toml");
+    let out = common::tmp("rerun");
+    let opts = RunOptions {
+        out: out.clone(),
+        progress: false,
+        verbose: false,
+    };
+    let case = |max: f64| {
+        footing_on_elastic_soil(
+            "force = [0.0, -1.0]",
+            &format!("[load]\nincrement = 50e3\nmax = {max}"),
+        )
+    };
+    run(&case(150e3), file, &opts).unwrap();
+    assert!(out.join("grid_0003.vtu").exists() && out.join("bodies_0003.vtu").exists());
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    run(&case(50e3), file, &opts).unwrap();
+    for f in [
+        "particles_0002.vtu",
+        "grid_0002.vtu",
+        "bodies_0002.vtu",
+        "grid_0003.vtu",
+    ] {
+        assert!(!out.join(f).exists(), "{f} is left from the longer run");
+    }
+    assert!(out.join("grid_0001.vtu").exists() && out.join("notes.txt").exists());
+}

@@ -45,6 +45,25 @@ pub struct RunFolder {
 
 pub const CSV_HEADER: &str = "load_step,pressure_kpa,q_over_c,settlement_m,converged,time_steps,force_error,energy_error,newton_iterations,cuts,residuals\n";
 
+/// An earlier run's frames and body table in a reused folder: a shorter
+/// run would leave the longer one's later frames beside its own, and a
+/// file series opened in ParaView would run on into them.
+fn remove_stale_frames(dir: &Path) -> io::Result<()> {
+    for e in std::fs::read_dir(dir)? {
+        let name = e?.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let frame = ["particles_", "grid_", "bodies_"].iter().any(|p| {
+            name.strip_prefix(p)
+                .and_then(|r| r.strip_suffix(".vtu"))
+                .is_some_and(|n| n.len() == 4 && n.bytes().all(|b| b.is_ascii_digit()))
+        });
+        if frame || name == "bodies.csv" || name == "bodies.pvd" {
+            std::fs::remove_file(dir.join(name))?;
+        }
+    }
+    Ok(())
+}
+
 pub const BODY_CSV_HEADER: &str =
     "load_step,body,type,force_x_kn_per_m,force_y_kn_per_m,displacement_x_m,displacement_y_m\n";
 
@@ -105,6 +124,7 @@ impl RunFolder {
         let probe = dir.join(".mpm-write-test");
         std::fs::write(&probe, b"").map_err(said("cannot write in the output folder"))?;
         std::fs::remove_file(&probe).map_err(said("cannot write in the output folder"))?;
+        remove_stale_frames(dir).map_err(said("cannot clear an earlier run's frames"))?;
         Ok(RunFolder {
             dir: dir.to_path_buf(),
             frames,
