@@ -78,7 +78,12 @@ def run_all(jobs, specs):
         print(f"[{k + 1}/{len(specs)}] {name} ...", flush=True)
         r = run(name, out_dir, case, sets, threads)
         q = answer(r)
-        msg = f"q_u/c = {q:.4f} ({100 * (q / PI2 - 1):+.2f}%)" if q else f"FAILED: {r.get('failure')}"
+        if r.get("thrust_kn_per_m") is not None:
+            msg = f"thrust {r['thrust_kn_per_m']:.2f} kN/m ({100 * r['thrust_error']:+.2f}% against Rankine)"
+        elif q:
+            msg = f"q_u/c = {q:.4f} ({100 * (q / PI2 - 1):+.2f}%)"
+        else:
+            msg = f"FAILED: {r.get('failure')}"
         print(f"[{k + 1}/{len(specs)}] {name}: {msg}, {r['wall']:.1f} s", flush=True)
         results[k] = r
 
