@@ -242,7 +242,7 @@ pub struct Bodies {
     touched: Vec<u32>,
 }
 
-/// What the soil's grid gives the contact: per node its mass, momentum and
+/// What the soil's grid gives the contact: per node its mass, whether it is active, and its
 /// free directions.
 pub struct SoilNodes<'a> {
     pub mass: &'a [f64],
