@@ -204,6 +204,7 @@ mod tests {
             e: 1e6,
             nu: 0.3,
             cohesion: 1e3,
+            tension_cutoff: None,
         })
         .build()
         .unwrap();
@@ -218,12 +219,14 @@ mod tests {
             e: 1e6,
             nu: 0.5,
             cohesion: 1e3,
+            tension_cutoff: None,
         });
         assert_eq!(bad.build().unwrap_err().0, "nu");
         let bad = ModelSpec::Tresca(TrescaSpec {
             e: 1e6,
             nu: 0.3,
             cohesion: 0.0,
+            tension_cutoff: None,
         });
         assert_eq!(bad.build().unwrap_err().0, "cohesion");
         let bad = ModelSpec::Elastic(ElasticSpec { e: -1.0, nu: 0.3 });

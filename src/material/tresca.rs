@@ -1,7 +1,9 @@
 //! Tresca plasticity (undrained clay): (sigma_1 - sigma_3) / 2 <= c over the
 //! three principal stresses, perfectly plastic. Return mapping in principal
 //! space with the main plane and both corners, and its consistent tangent
-//! (de Souza Neto, Peric and Owen 2008, ch. 8).
+//! (de Souza Neto, Peric and Owen 2008, ch. 8). An optional tension
+//! cut-off (a Rankine plane sigma_i <= sigma_t) makes the returns that reach
+//! it a closest-point projection onto the active planes.
 
 use super::elastic::{Elastic, ElasticSpec};
 use super::{Material, Strain, Stress, Tangent};
@@ -15,6 +17,9 @@ pub struct Tresca {
     pub elastic: Elastic,
     /// Undrained shear strength c.
     pub c: f64,
+    /// Tension cut-off sigma_t: no principal stress above it (infinite:
+    /// none).
+    pub tension: f64,
 }
 
 /// Which return the Tresca update took, for tests.
@@ -26,6 +31,27 @@ pub enum Return {
     RightCorner,
     /// sigma_2 = sigma_3 after return.
     LeftCorner,
+    /// On the tension cut-off (and perhaps Tresca's planes too).
+    TensionCutOff,
+}
+
+/// A plane `a . sigma <= b` of the yield surface, in sorted principal
+/// stresses: Tresca's three (sigma_i - sigma_j <= 2c) and the cut-off's.
+const PLANES: [[f64; 3]; 6] = [
+    [1.0, 0.0, -1.0],
+    [1.0, -1.0, 0.0],
+    [0.0, 1.0, -1.0],
+    [1.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0],
+    [0.0, 0.0, 1.0],
+];
+
+/// A return in sorted principal stresses: the new stresses, the plastic
+/// strain increment and d(new)/d(trial).
+struct Projection {
+    stress: [f64; 3],
+    plastic: [f64; 3],
+    jacobian: [[f64; 3]; 3],
 }
 
 impl Tresca {
@@ -42,7 +68,8 @@ impl Tresca {
         // pa >= pb, so sigma_1 = max(pa, pz) and sigma_3 = min(pb, pz)
         let two_c = 2.0 * self.c;
         let f = pa.max(pz) - pb.min(pz) - two_c;
-        if f <= 0.0 {
+        let cut = pa.max(pz) > self.tension;
+        if f <= 0.0 && !cut {
             return Return::Elastic;
         }
         let mut p = [pa, pb, pz];
@@ -55,7 +82,11 @@ impl Tresca {
         let dg = f / (2.0 * g2);
         let (mut n1, mut n2, mut n3) = (s1 - g2 * dg, s2, s3 + g2 * dg);
         let mut dep = [dg, 0.0, -dg];
-        let kind = if n1 >= s2 && n3 <= s2 {
+        let mut kind = if f <= 0.0 {
+            (n1, n3) = (s1, s3);
+            dep = [0.0; 3];
+            Return::Elastic
+        } else if n1 >= s2 && n3 <= s2 {
             Return::MainPlane
         } else if n1 < s2 {
             // Right corner: sigma_1 = sigma_2, flows (1,0,-1) and (0,1,-1).
@@ -78,6 +109,13 @@ impl Tresca {
             dep = [ga + gb, -gb, -ga];
             Return::LeftCorner
         };
+        // n1 is the largest: Tresca's return kept, or it crossed the cut-off
+        if n1 > self.tension {
+            let r = self.project([s1, s2, s3]);
+            [n1, n2, n3] = r.stress;
+            dep = r.plastic;
+            kind = Return::TensionCutOff;
+        }
         p[order[0]] = n1;
         p[order[1]] = n2;
         p[order[2]] = n3;
@@ -94,6 +132,73 @@ impl Tresca {
         s[3] = p[2];
         *eps_p += (2.0 / 3.0 * (dep[0] * dep[0] + dep[1] * dep[1] + dep[2] * dep[2])).sqrt();
         kind
+    }
+
+    /// The closest point to the trial `s` (sorted principal stresses) in
+    /// the energy norm, on Tresca's planes and the cut-off's: the first set
+    /// of active planes, fewest first, whose multipliers are all positive
+    /// and whose point violates no plane. The surface is convex, so that
+    /// point is the projection; within one set it is linear in the trial.
+    fn project(&self, s: [f64; 3]) -> Projection {
+        let (l, g2) = (self.elastic.lambda, 2.0 * self.elastic.g);
+        let b = |k: usize| if k < 3 { 2.0 * self.c } else { self.tension };
+        // D a_k in principal space: D = lambda 1 1^T + 2G I
+        let da = |k: usize| -> [f64; 3] {
+            let a = PLANES[k];
+            let tr = l * (a[0] + a[1] + a[2]);
+            [tr + g2 * a[0], tr + g2 * a[1], tr + g2 * a[2]]
+        };
+        let dot = |a: &[f64; 3], x: &[f64; 3]| a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
+        let tol = 1e-10 * (self.c + s[0].abs() + s[2].abs());
+        for (set, n) in plane_sets() {
+            let set = &set[..n];
+            // (A D A^T) dgamma = A s - b
+            let mut m = [[0.0; 3]; 3];
+            let mut r = [0.0; 3];
+            for (i, &ki) in set.iter().enumerate() {
+                for (j, &kj) in set.iter().enumerate() {
+                    m[i][j] = dot(&PLANES[ki], &da(kj));
+                }
+                r[i] = dot(&PLANES[ki], &s) - b(ki);
+            }
+            let Some(inv) = inverse(&m, n) else { continue };
+            let dg: [f64; 3] = std::array::from_fn(|i| (0..n).map(|j| inv[i][j] * r[j]).sum());
+            if dg[..n].iter().any(|&x| x < 0.0) {
+                continue;
+            }
+            let mut stress = s;
+            let mut plastic = [0.0; 3];
+            for (i, &k) in set.iter().enumerate() {
+                let d = da(k);
+                for c in 0..3 {
+                    stress[c] -= dg[i] * d[c];
+                    plastic[c] += dg[i] * PLANES[k][c];
+                }
+            }
+            if (0..6).any(|k| dot(&PLANES[k], &stress) > b(k) + tol) {
+                continue;
+            }
+            // d(new)/d(trial) = I - D A^T (A D A^T)^-1 A
+            let mut jacobian = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+            for (i, &ki) in set.iter().enumerate() {
+                let d = da(ki);
+                for (j, &kj) in set.iter().enumerate() {
+                    for r in 0..3 {
+                        for c in 0..3 {
+                            jacobian[r][c] -= d[r] * inv[i][j] * PLANES[kj][c];
+                        }
+                    }
+                }
+            }
+            return Projection {
+                stress,
+                plastic,
+                jacobian,
+            };
+        }
+        unreachable!(
+            "the surface is a non-empty convex polyhedron: some set of planes is the projection"
+        )
     }
 
     /// The consistent tangent of the return from `trial` to `new`:
@@ -116,6 +221,7 @@ impl Tresca {
         let third = 1.0 / 3.0;
         let sorted = match kind {
             Return::MainPlane => [[0.5, 0.0, 0.5], [0.0, 1.0, 0.0], [0.5, 0.0, 0.5]],
+            Return::TensionCutOff => self.project(order.map(|i| p[i])).jacobian,
             _ => [[third; 3]; 3],
         };
         let mut jac = [[0.0; 3]; 3];
@@ -173,8 +279,52 @@ impl Tresca {
         let p = [centre + radius, centre - radius, s[3]];
         let max = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let min = p.iter().copied().fold(f64::INFINITY, f64::min);
-        0.5 * (max - min) - self.c
+        (0.5 * (max - min) - self.c).max(max - self.tension)
     }
+}
+
+/// Every set of one, two or three of the six planes, fewest first, with
+/// its size.
+fn plane_sets() -> impl Iterator<Item = ([usize; 3], usize)> {
+    let ones = (0..6).map(|i| ([i, 0, 0], 1));
+    let twos = (0..6).flat_map(|i| (i + 1..6).map(move |j| ([i, j, 0], 2)));
+    let threes =
+        (0..6).flat_map(|i| (i + 1..6).flat_map(move |j| (j + 1..6).map(move |k| ([i, j, k], 3))));
+    ones.chain(twos).chain(threes)
+}
+
+/// The inverse of the leading n x n block, if it is not singular.
+fn inverse(m: &[[f64; 3]; 3], n: usize) -> Option<[[f64; 3]; 3]> {
+    let scale = m.iter().flatten().fold(0.0f64, |a, &x| a.max(x.abs()));
+    let mut inv = [[0.0; 3]; 3];
+    match n {
+        1 => inv[0][0] = 1.0 / m[0][0],
+        2 => {
+            let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+            if det.abs() <= 1e-12 * scale * scale {
+                return None;
+            }
+            inv[0] = [m[1][1] / det, -m[0][1] / det, 0.0];
+            inv[1] = [-m[1][0] / det, m[0][0] / det, 0.0];
+        }
+        _ => {
+            let c = |i: usize, j: usize| {
+                let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
+                let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
+                m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+            };
+            let det = m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2);
+            if det.abs() <= 1e-12 * scale * scale * scale {
+                return None;
+            }
+            for (i, row) in inv.iter_mut().enumerate() {
+                for (j, x) in row.iter_mut().enumerate() {
+                    *x = c(j, i) / det;
+                }
+            }
+        }
+    }
+    Some(inv)
 }
 
 /// What a Tresca particle remembers: its equivalent plastic strain, and its
@@ -253,6 +403,10 @@ pub struct TrescaSpec {
     pub e: f64,
     pub nu: f64,
     pub cohesion: f64,
+    /// The largest principal stress the soil carries, Pa (0: none, as a
+    /// crack); without it, Tresca carries any tension.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tension_cutoff: Option<f64>,
 }
 
 impl TrescaSpec {
@@ -269,9 +423,20 @@ impl TrescaSpec {
                 format!("cohesion = {} must be positive", self.cohesion),
             ));
         }
+        let tension = self.tension_cutoff.unwrap_or(f64::INFINITY);
+        if self
+            .tension_cutoff
+            .is_some_and(|t| !(t >= 0.0 && t.is_finite()))
+        {
+            return Err((
+                "tension_cutoff",
+                format!("tension_cutoff = {tension} must be 0 or more"),
+            ));
+        }
         Ok(Tresca {
             elastic,
             c: self.cohesion,
+            tension,
         })
     }
 }
@@ -284,6 +449,7 @@ mod tests {
         Tresca {
             elastic: Elastic::new(200e6, 0.495),
             c: 100e3,
+            tension: f64::INFINITY,
         }
     }
 
@@ -426,6 +592,128 @@ mod tests {
                     assert!(
                         (fd - t[r][c]).abs() < 1e-5 * m.elastic.g,
                         "{want:?}: D[{r}][{c}] = {} vs {fd} by differences",
+                        t[r][c]
+                    );
+                }
+            }
+        }
+    }
+
+    fn cracking_clay() -> Tresca {
+        Tresca {
+            tension: 0.0,
+            ..clay()
+        }
+    }
+
+    /// Stretched in x from rest, all three principal stresses go tensile
+    /// in the trial; the crack opens in x and takes them all to zero.
+    #[test]
+    fn the_cut_off_opens_a_crack_under_tension() {
+        let m = cracking_clay();
+        let mut s = [0.0; 4];
+        let mut ep = 0.0;
+        let kind = m.update_with_return(&mut s, [1e-4, 0.0, 0.0], &mut ep);
+        assert_eq!(kind, Return::TensionCutOff);
+        assert!(s.iter().all(|x| x.abs() < 1e-6), "{s:?}");
+        assert!((ep - (2.0f64 / 3.0).sqrt() * 1e-4).abs() < 1e-12);
+        // compression is Tresca's alone
+        let mut s = [-50e3, -50e3, 0.0, -50e3];
+        assert_eq!(
+            m.update_with_return(&mut s, [0.0, -3e-3, 0.0], &mut 0.0),
+            clay().update_with_return(&mut [-50e3, -50e3, 0.0, -50e3], [0.0, -3e-3, 0.0], &mut 0.0)
+        );
+    }
+
+    /// Energy distance (sigma - t)^T D^-1 (sigma - t) in principal space.
+    fn energy(m: &Tresca, a: [f64; 3], b: [f64; 3]) -> f64 {
+        let (l, g) = (m.elastic.lambda, m.elastic.g);
+        let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let tr = d[0] + d[1] + d[2];
+        // D^-1 = (I - lambda / (3 lambda + 2G) 1 1^T) / 2G
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - l / (3.0 * l + 2.0 * g) * tr * tr) / (2.0 * g)
+    }
+
+    /// The return is the closest admissible stress: no admissible stress
+    /// of many sampled is nearer the trial in the energy norm, and the
+    /// returned one is admissible, for trials across every regime.
+    #[test]
+    fn the_cut_off_return_is_the_closest_admissible_stress() {
+        let m = Tresca {
+            tension: 20e3,
+            ..clay()
+        };
+        let mut seed = 12345u64;
+        let mut rand = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut kinds = std::collections::HashSet::new();
+        for _ in 0..400 {
+            let trial: [f64; 4] = [
+                300e3 * rand() + 50e3,
+                300e3 * rand() + 50e3,
+                150e3 * rand(),
+                300e3 * rand() + 50e3,
+            ];
+            // the trial itself, with no increment
+            let mut s = trial;
+            let kind = m.update_with_return(&mut s, [0.0; 3], &mut 0.0);
+            kinds.insert(format!("{kind:?}"));
+            assert!(m.yield_function(&s) < 1e-6, "{trial:?} -> {s:?}");
+            let (pt, ps) = (principal(&trial), principal(&s));
+            let d = energy(&m, pt, ps);
+            for _ in 0..200 {
+                // a random admissible stress, sorted
+                let s3 = -400e3 * rand().abs() + 20e3;
+                let s1 = (s3 + 200e3 * rand().abs()).min(m.tension);
+                let s2 = s3 + (s1 - s3) * rand().abs();
+                let t = [s1, s2, s3];
+                assert!(
+                    energy(&m, pt, t) >= d * (1.0 - 1e-9) - 1e-12,
+                    "{t:?} nearer {pt:?} than {ps:?}"
+                );
+            }
+        }
+        for k in ["Elastic", "MainPlane", "TensionCutOff"] {
+            assert!(kinds.contains(k), "{kinds:?}");
+        }
+    }
+
+    /// The cut-off's tangent against central differences, on the cut-off
+    /// alone and on the cut-off with Tresca's planes.
+    #[test]
+    fn the_cut_off_tangent_is_the_derivative_of_the_update() {
+        let m = cracking_clay();
+        let cases: [([f64; 4], [f64; 3]); 3] = [
+            ([-20e3, -60e3, 5e3, -40e3], [1e-3, 0.0, 2e-4]),
+            ([-10e3, -150e3, 10e3, -80e3], [1e-3, -5e-4, 1e-4]),
+            ([-5e3, -190e3, 2e3, -5e3], [1e-3, -5e-4, 1e-4]),
+        ];
+        for (start, de) in cases {
+            let mut s = start;
+            assert_eq!(
+                m.update_with_return(&mut s, de, &mut 0.0),
+                Return::TensionCutOff,
+                "{start:?}"
+            );
+            let mut s = start;
+            let t = m.update_with_tangent(&mut s, de, &mut TrescaState::default());
+            let h = 1e-9;
+            for c in 0..3 {
+                let (mut up, mut down) = (de, de);
+                up[c] += h;
+                down[c] -= h;
+                let (mut su, mut sd) = (start, start);
+                m.update(&mut su, up, &mut TrescaState::default());
+                m.update(&mut sd, down, &mut TrescaState::default());
+                for r in 0..3 {
+                    let fd = (su[r] - sd[r]) / (2.0 * h);
+                    assert!(
+                        (fd - t[r][c]).abs() < 1e-5 * m.elastic.g,
+                        "{start:?}: D[{r}][{c}] = {} vs {fd} by differences",
                         t[r][c]
                     );
                 }
