@@ -173,7 +173,13 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
             } else {
                 (e.f_ext_norm, e.w_ext)
             };
-            fe = ratio(e.residual, force);
+            // a reaction is out by the soil's resultant out-of-balance force
+            let error = if settling {
+                e.residual.max(e.resultant[0].hypot(e.resultant[1]))
+            } else {
+                e.residual
+            };
+            fe = ratio(error, force);
             // No positive work by the loads yet (a body that starts in
             // equilibrium, as from K0, barely moves): nothing to measure the
             // kinetic energy against, and the force criterion decides alone.

@@ -58,6 +58,10 @@ pub struct Explicit {
     /// |F_ext - F_int| and |F_ext| over the free dofs, the kinetic energy,
     /// and the external work since the stage began.
     pub residual: f64,
+    /// The sum of F_ext - F_int over the free dofs, the bodies' pushes
+    /// included: spread over many nodes, a slow creep is small in the norm
+    /// and large here, and it is what a reaction is out by.
+    pub resultant: [f64; 2],
     pub f_ext_norm: f64,
     pub e_kin: f64,
     pub w_ext: f64,
@@ -155,6 +159,7 @@ impl Explicit {
                 Vec::new()
             },
             residual: 0.0,
+            resultant: [0.0; 2],
             f_ext_norm: 0.0,
             e_kin: 0.0,
             w_ext: 0.0,
@@ -309,7 +314,7 @@ impl Explicit {
             &self.f_int_prev,
             &g.free,
         );
-        let [vkv, vmv, _] = sum_chunks(active.len(), &mut s.partials, |r| {
+        let [vkv, vmv, ..] = sum_chunks(active.len(), &mut s.partials, |r| {
             let (mut vkv, mut vmv) = (0.0, 0.0);
             for &n in &active[r] {
                 let n = n as usize;
@@ -323,7 +328,7 @@ impl Explicit {
                     vmv += m * v * v;
                 }
             }
-            [vkv, vmv, 0.0]
+            [vkv, vmv, 0.0, 0.0]
         });
         let dt = self.dt;
         let Damping::Adaptive { c } = &mut self.damping else {
@@ -361,8 +366,9 @@ impl Explicit {
             &g.f_int,
             &g.free,
         );
-        let [res2, ext2, _] = sum_chunks(active.len(), &mut s.partials, |r| {
+        let [res2, ext2, sum_x, sum_y] = sum_chunks(active.len(), &mut s.partials, |r| {
             let (mut res2, mut ext2) = (0.0, 0.0);
+            let mut sum = [0.0; 2];
             for &n in &active[r] {
                 let n = n as usize;
                 let m = mass[n];
@@ -372,6 +378,7 @@ impl Explicit {
                     let free = free[n][d];
                     let f = (fe[n][d] - fi[n][d]) * free;
                     res2 += f * f;
+                    sum[d] += f;
                     ext2 += fe[n][d] * fe[n][d] * free;
                     let v = mom[n][d];
                     let damp = if v != 0.0 {
@@ -386,9 +393,10 @@ impl Explicit {
                     unsafe { *prev.get(n) = fi[n] };
                 }
             }
-            [res2, ext2, 0.0]
+            [res2, ext2, sum[0], sum[1]]
         });
         let mut res2 = res2;
+        let mut resultant = [sum_x, sum_y];
         if !s.bodies.is_empty() {
             let soil = super::contact::SoilNodes {
                 mass,
@@ -404,6 +412,11 @@ impl Explicit {
             res2 += s
                 .bodies
                 .on_accelerations(&soil, out_of_balance, mom, &mut self.acc, self.dt);
+            // the bodies' pushes on the soil, the opposite of their forces
+            for b in &s.bodies.list {
+                resultant[0] -= b.force[0];
+                resultant[1] -= b.force[1];
+            }
         }
         if !res2.is_finite() {
             let n = active
@@ -423,6 +436,7 @@ impl Explicit {
             });
         }
         self.residual = res2.sqrt();
+        self.resultant = resultant;
         self.f_ext_norm = ext2.sqrt();
         Ok(())
     }
@@ -472,7 +486,7 @@ impl Explicit {
             Shared::new(&mut g.u),
         );
         let (active, mass, mom, fe, free) = (&g.active, &g.mass, &self.momentum, &g.f_ext, &g.free);
-        let [ek, work, too_fast] = sum_chunks(active.len(), &mut s.partials, |r| {
+        let [ek, work, too_fast, _] = sum_chunks(active.len(), &mut s.partials, |r| {
             let (mut ek, mut work, mut fast) = (0.0, 0.0, 0.0);
             for &n in &active[r] {
                 let n = n as usize;
@@ -495,7 +509,7 @@ impl Explicit {
                     }
                 }
             }
-            [ek, work, fast]
+            [ek, work, fast, 0.0]
         });
         if !s.bodies.is_empty() {
             let soil = super::contact::SoilNodes {

@@ -212,7 +212,7 @@ impl<M: Material> Newton<M> {
         internal_force(s);
         let g = &s.grid;
         let (active, fe, fi, free) = (&g.active, &g.f_ext, &g.f_int, &g.free);
-        let [r2, _, _] = sum_chunks(active.len(), &mut s.partials, |r| {
+        let [r2, ..] = sum_chunks(active.len(), &mut s.partials, |r| {
             let mut r2 = 0.0;
             for &n in &active[r] {
                 let n = n as usize;
@@ -221,7 +221,7 @@ impl<M: Material> Newton<M> {
                     r2 += f * f;
                 }
             }
-            [r2, 0.0, 0.0]
+            [r2, 0.0, 0.0, 0.0]
         });
         r2.sqrt()
     }

@@ -71,7 +71,7 @@ pub struct Solver<M: Material, const NODES: usize> {
     pub layout: Layout,
     pub reorder: reorder::Reorder,
     /// Chunk sums of the parallel reductions, kept between steps.
-    pub partials: Vec<[f64; 3]>,
+    pub partials: Vec<[f64; 4]>,
     /// The monitored particle.
     pub monitor: usize,
     /// Time steps (explicit) or iterations (implicit) taken, for messages.
