@@ -2,9 +2,13 @@
 // domain: the soil, the footing's cells above its surface, and empty cells
 // ("air", no material) beside and above for the heave and the penetration.
 // quads = 1: regular quads of size h; quads = 0: Gmsh's triangles of size h.
+// edge > 0: graded from h to cells of size edge at the footing's edge, where
+// the rigid footing's stress is singular (quads then Gmsh's, unstructured).
 // Regenerate the .msh files with: python3 scripts/make_meshes.py --body ...
+// (--graded h edge for the graded ones)
 DefineConstant[ h = {0.2, Name "Parameters/h"} ];
 DefineConstant[ quads = {1, Name "Parameters/quads"} ];
+DefineConstant[ edge = {0, Name "Parameters/edge"} ];
 W = 5; H = 5; b = 1;   // half-width, depth, footing half-width (m)
 t = 0.4; A = 1.2;      // footing height, air height (m)
 
@@ -45,7 +49,26 @@ Plane Surface(4) = {4};
 Curve Loop(5) = {-10, 14, 15, 13};
 Plane Surface(5) = {5};
 
-If (quads)
+If (edge > 0)
+  // cells of size edge at the footing's edge (point 4), growing to h by a
+  // distance of 1 m; quads: Blossom's full-quad recombination
+  Field[1] = Distance;
+  Field[1].PointsList = {4};
+  Field[2] = Threshold;
+  Field[2].InField = 1;
+  Field[2].SizeMin = edge;
+  Field[2].SizeMax = h;
+  Field[2].DistMin = edge;
+  Field[2].DistMax = 1.0;
+  Background Field = 2;
+  Mesh.MeshSizeExtendFromBoundary = 0;
+  Mesh.MeshSizeFromPoints = 0;
+  If (quads)
+    Mesh.Algorithm = 8;
+    Mesh.RecombinationAlgorithm = 3;
+    Recombine Surface{1, 2, 3, 4, 5};
+  EndIf
+ElseIf (quads)
   Transfinite Curve{1} = Round(W / h) + 1;
   Transfinite Curve{4, 7, 12} = Round(b / h) + 1;
   Transfinite Curve{3, 10, 15} = Round((W - b) / h) + 1;

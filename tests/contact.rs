@@ -339,8 +339,12 @@ fn contact_gives_the_same_bits_on_1_and_2_threads() {
     let file = common::root().join("cases/footing-rigid-rough.toml");
     let mut outs = Vec::new();
     for threads in [1, 2] {
+        // large deformation on the regular quads: the particles cross cells
+        let uniform = common::root().join("meshes/footing-body-quad-0.2.msh");
         let sets = [
             "displacement.max=0.003".to_string(),
+            "solver.mode=large".to_string(),
+            format!("mesh.file={}", uniform.display()),
             format!("solver.threads={threads}"),
         ];
         let case = Case::read(&file, &sets).unwrap();
