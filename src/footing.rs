@@ -74,17 +74,28 @@ pub fn ultimate(records: &[StepRecord], factor: f64) -> Ultimate {
     // passing `factor` times its first value; under displacement control
     // the reaction's slope falling below 1/`factor` of its first, which a
     // softening reaction (dq < 0) passes too
+    // A flat step must stay flat: the secants to the next CONFIRM steps
+    // (those there are) must be as flat, or a pause in a climbing reaction
+    // (a step that converged before the soil had yielded on) is taken for
+    // the plateau. That read 5.31 for a plateau of 5.43.
+    const CONFIRM: usize = 2;
     let (mut q0, mut s0) = (0.0, 0.0);
     let mut initial = None;
-    for r in steps {
+    for (k, r) in steps.iter().enumerate() {
         let (dq, ds) = (r.pressure - q0, r.settlement - s0);
         let slope = dq / ds;
         match initial {
             None => initial = Some(slope),
             Some(i) if i > 0.0 && ds > 0.0 && slope * factor < i => {
-                out.tangent = Some(r.pressure);
-                out.tangent_settlement = Some(r.settlement);
-                break;
+                let stays = steps[k + 1..].iter().take(CONFIRM).all(|n| {
+                    let ds = n.settlement - r.settlement;
+                    ds > 0.0 && (n.pressure - r.pressure) / ds * factor < i
+                });
+                if stays {
+                    out.tangent = Some(r.pressure);
+                    out.tangent_settlement = Some(r.settlement);
+                    break;
+                }
             }
             _ => {}
         }
@@ -184,6 +195,15 @@ mod tests {
             r.push(rec(k + 1, *q, 1e-3 * (k + 1) as f64, true));
         }
         assert_eq!(ultimate(&r, TANGENT_FACTOR).tangent, Some(259e3));
+        // a climbing reaction that pauses for a step is not on its plateau
+        let mut r = vec![rec(0, 0.0, 0.0, true)];
+        for (k, q) in [100e3, 190e3, 250e3, 250.1e3, 280e3, 290e3, 290.1e3, 290.2e3]
+            .iter()
+            .enumerate()
+        {
+            r.push(rec(k + 1, *q, 1e-3 * (k + 1) as f64, true));
+        }
+        assert_eq!(ultimate(&r, TANGENT_FACTOR).tangent, Some(290.1e3));
     }
 
     #[test]
