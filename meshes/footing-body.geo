@@ -5,7 +5,7 @@
 // edge > 0: graded from h to cells of size edge at the footing's edge, where
 // the rigid footing's stress is singular (quads then Gmsh's, unstructured).
 // Regenerate the .msh files with: python3 scripts/make_meshes.py --body ...
-// (--graded h edge for the graded ones)
+// (--graded quad|tri h edge for the graded ones)
 DefineConstant[ h = {0.2, Name "Parameters/h"} ];
 DefineConstant[ quads = {1, Name "Parameters/quads"} ];
 DefineConstant[ edge = {0, Name "Parameters/edge"} ];

@@ -2,13 +2,13 @@
 """Soil-structure benchmarks with rigid bodies in contact (issue 14):
 
 - a rigid strip footing pushed into Tresca clay, smooth and rough (adhesion
-  c), on Gmsh's 0.2 m quads and 0.2 m triangles graded to 0.05 m at the
-  footing's edge (and the smooth one on 0.2 m quads throughout): q_u/c from
-  the plateau of the reaction against pi + 2;
+  c), on Gmsh's 0.2 m quads graded to 0.05 m at the footing's edge, and
+  0.2 m triangles graded to 0.025 m (and the smooth one on 0.2 m quads
+  throughout): q_u/c from the plateau of the reaction against pi + 2;
 - a smooth rigid wall moved away from and into Tresca soil: the thrust
   against Rankine's active (tension cut off) and passive thrusts.
 
-    python3 scripts/contact.py                 # all, 2 at a time
+    python3 scripts/contact.py                 # all, 2 at a time (25 minutes)
     python3 scripts/contact.py --only wall     # the walls alone
     python3 scripts/contact.py --band wall-active:87.3:88.2   # exit 1 outside
     python3 scripts/contact.py --penetration   # the smooth footing to a settlement of B
@@ -29,7 +29,7 @@ common.ensure_venv()
 
 OUT = os.path.join(common.ROOT, "results", "contact")
 CASES = os.path.join(common.ROOT, "cases")
-TRI = "mesh.file=" + os.path.join(common.ROOT, "meshes", "footing-body-graded-tri-0.2.msh")
+TRI = "mesh.file=" + os.path.join(common.ROOT, "meshes", "footing-body-graded-tri-0.2-0.025.msh")
 UNIFORM = "mesh.file=" + os.path.join(common.ROOT, "meshes", "footing-body-quad-0.2.msh")
 
 SPECS = [
@@ -93,7 +93,7 @@ def main():
         print("FAILED", m)
     feet = [r for (n, _, _, _), r in zip(specs, results) if n.startswith("footing")]
     if feet:
-        common.plot_curves(feet, os.path.join(a.out, "footing.png"), "rigid footing in contact, 0.2 m cells",
+        common.plot_curves(feet, os.path.join(a.out, "footing.png"), "rigid footing in contact, 0.2 m cells graded at the edge",
                            xmax=0.02)
     sys.exit(1 if bad else 0)
 
@@ -110,7 +110,7 @@ def penetration(out_dir):
     out = os.path.join(out_dir, "penetration-smooth")
     r = common.run("penetration-smooth", out_dir, os.path.join(CASES, "footing-rigid-smooth.toml"),
                    [UNIFORM, "solver.mode=large", "displacement.increment=0.01", "displacement.max=2.0",
-                    "output.every=50"], threads=0)
+                    "solver.max_steps_per_load_step=100000", "output.every=50"], threads=0)
     s, q = common.curve(out)
     print(f"penetration: {len(s)} steps to {s[-1] if s else 0:.2f} m in {r['wall']:.0f} s; "
           f"plateau q_u/c = {r.get('qu_over_c')}; stopped: {r.get('stop', {}).get('reason')}")

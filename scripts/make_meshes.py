@@ -8,8 +8,9 @@
 Each mesh is meshes/footing-<quad|tri>.geo at cell size h, written as
 <out>/footing-<kind>-<h>.msh; --body and --wall mesh footing-body.geo (quads
 and triangles) and wall.geo (quads) as <out>/<geo>-<kind>-<h>.msh;
---graded H E meshes footing-body.geo at h = H graded to cells of E at the
-footing's edge, as <out>/footing-body-graded-<kind>-<H>.msh.
+--graded KIND H E meshes footing-body.geo in quads or triangles at h = H,
+graded to cells of E at the footing's edge, as
+<out>/footing-body-graded-<kind>-<H>-<E>.msh.
 """
 import argparse
 import os
@@ -25,7 +26,7 @@ def make(kind, h, out, version="4.1", binary=False, geo=None, edge=None):
     """Mesh footing-<kind>.geo at cell size h and write it; returns the path.
     With `geo` (footing-body, wall), that source with quads = 1 or 0, written
     as <geo>-<kind>-<h>.msh; with `edge`, graded to that size at the
-    footing's edge, as <geo>-graded-<kind>-<h>.msh."""
+    footing's edge, as <geo>-graded-<kind>-<h>-<edge>.msh."""
     args = ["gmsh", "-setnumber", "h", repr(float(h))]
     if geo:
         args += ["-setnumber", "quads", "1" if kind == "quad" else "0"]
@@ -39,11 +40,11 @@ def make(kind, h, out, version="4.1", binary=False, geo=None, edge=None):
         gmsh.option.setNumber("Mesh.MshFileVersion", float(version))
         gmsh.option.setNumber("Mesh.Binary", 1 if binary else 0)
         stem = f"{geo}-{kind}" if geo else f"footing-{kind}"
-        if edge:
-            stem = f"{geo}-graded-{kind}"
         path = os.path.join(out, f"{stem}-{h:g}.msh")
         if "." not in f"{h:g}":
             path = os.path.join(out, f"{stem}-{h:.1f}.msh")
+        if edge:
+            path = os.path.join(out, f"{geo}-graded-{kind}-{h:g}-{edge:g}.msh")
         gmsh.write(path)
         return path
     finally:
@@ -56,8 +57,8 @@ def main():
     ap.add_argument("--tri", type=float, nargs="*", default=None, help="cell sizes of unstructured triangle meshes")
     ap.add_argument("--body", type=float, nargs="*", default=None,
                     help="cell sizes of footing-body.geo, in quads and in triangles")
-    ap.add_argument("--graded", type=float, nargs=2, default=None, metavar=("H", "EDGE"),
-                    help="footing-body.geo at cell size H, graded to EDGE at the footing's edge")
+    ap.add_argument("--graded", nargs=3, action="append", default=None, metavar=("KIND", "H", "EDGE"),
+                    help="footing-body.geo in KIND (quad, tri) at cell size H, graded to EDGE at the footing's edge")
     ap.add_argument("--wall", type=float, nargs="*", default=None, help="cell sizes of wall.geo, in quads")
     ap.add_argument("--format", default="4.1", choices=["4.1", "2.2"])
     ap.add_argument("--binary", action="store_true")
@@ -65,7 +66,7 @@ def main():
     a = ap.parse_args()
     if a.quad is None and a.tri is None and a.body is None and a.wall is None and a.graded is None:
         a.quad, a.tri, a.body, a.wall = [1.0, 0.5, 0.2], [0.5], [0.2], [0.2]
-        a.graded = [0.2, 0.05]
+        a.graded = [["quad", "0.2", "0.05"], ["tri", "0.2", "0.025"]]
     os.makedirs(a.out, exist_ok=True)
     for kind, sizes in (("quad", a.quad or []), ("tri", a.tri or [])):
         for h in sizes:
@@ -73,10 +74,8 @@ def main():
     for h in a.body or []:
         for kind in ("quad", "tri"):
             print(make(kind, h, a.out, a.format, a.binary, geo="footing-body"), file=sys.stderr)
-    if a.graded:
-        for kind in ("quad", "tri"):
-            print(make(kind, a.graded[0], a.out, a.format, a.binary, geo="footing-body", edge=a.graded[1]),
-                  file=sys.stderr)
+    for kind, h, edge in a.graded or []:
+        print(make(kind, float(h), a.out, a.format, a.binary, geo="footing-body", edge=float(edge)), file=sys.stderr)
     for h in a.wall or []:
         print(make("quad", h, a.out, a.format, a.binary, geo="wall"), file=sys.stderr)
 
