@@ -110,7 +110,9 @@ def penetration(out_dir):
     out = os.path.join(out_dir, "penetration-smooth")
     r = common.run("penetration-smooth", out_dir, os.path.join(CASES, "footing-rigid-smooth.toml"),
                    [UNIFORM, "solver.mode=large", "displacement.increment=0.01", "displacement.max=2.0",
-                    "solver.max_steps_per_load_step=100000", "output.every=50"], threads=0)
+                    # past 1.5 m a step's force error stalls near 2%
+                    "solver.force_tolerance=0.02", "solver.max_steps_per_load_step=100000",
+                    "output.every=50"], threads=0)
     s, q = common.curve(out)
     print(f"penetration: {len(s)} steps to {s[-1] if s else 0:.2f} m in {r['wall']:.0f} s; "
           f"plateau q_u/c = {r.get('qu_over_c')}; stopped: {r.get('stop', {}).get('reason')}")
