@@ -150,8 +150,10 @@ impl Tresca {
         };
         let dot = |a: &[f64; 3], x: &[f64; 3]| a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
         let tol = 1e-10 * (self.c + s[0].abs() + s[2].abs());
-        for (set, n) in plane_sets() {
-            let set = &set[..n];
+        type Candidate = (f64, [f64; 3], [f64; 3], [[f64; 3]; 3], usize, [usize; 3]);
+        let mut best: Option<Candidate> = None;
+        for (chosen, n) in plane_sets() {
+            let set = &chosen[..n];
             // (A D A^T) dgamma = A s - b
             let mut m = [[0.0; 3]; 3];
             let mut r = [0.0; 3];
@@ -175,30 +177,39 @@ impl Tresca {
                     plastic[c] += dg[i] * PLANES[k][c];
                 }
             }
-            if (0..6).any(|k| dot(&PLANES[k], &stress) > b(k) + tol) {
-                continue;
+            let violation = (0..6)
+                .map(|k| dot(&PLANES[k], &stress) - b(k))
+                .fold(f64::NEG_INFINITY, f64::max);
+            if best
+                .as_ref()
+                .is_none_or(|held: &Candidate| violation < held.0)
+            {
+                best = Some((violation, stress, plastic, inv, set.len(), chosen));
             }
-            // d(new)/d(trial) = I - D A^T (A D A^T)^-1 A
-            let mut jacobian = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-            for (i, &ki) in set.iter().enumerate() {
-                let d = da(ki);
-                for (j, &kj) in set.iter().enumerate() {
-                    for r in 0..3 {
-                        for c in 0..3 {
-                            jacobian[r][c] -= d[r] * inv[i][j] * PLANES[kj][c];
-                        }
+            if violation <= tol {
+                break;
+            }
+        }
+        // none within rounding of the surface: the least violating one (the
+        // cut-off's plane alone always qualifies, as sigma_1 > sigma_t here)
+        let (_, stress, plastic, inv, n, set) = best.expect("the cut-off's plane alone qualifies");
+        // d(new)/d(trial) = I - D A^T (A D A^T)^-1 A
+        let mut jacobian = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        for (i, &ki) in set[..n].iter().enumerate() {
+            let d = da(ki);
+            for (j, &kj) in set[..n].iter().enumerate() {
+                for r in 0..3 {
+                    for c in 0..3 {
+                        jacobian[r][c] -= d[r] * inv[i][j] * PLANES[kj][c];
                     }
                 }
             }
-            return Projection {
-                stress,
-                plastic,
-                jacobian,
-            };
         }
-        unreachable!(
-            "the surface is a non-empty convex polyhedron: some set of planes is the projection"
-        )
+        Projection {
+            stress,
+            plastic,
+            jacobian,
+        }
     }
 
     /// The consistent tangent of the return from `trial` to `new`:
