@@ -586,26 +586,30 @@ mod tests {
             ),
         ];
         for (start, de, want) in cases {
-            let mut s = start;
-            let mut st = TrescaState::default();
-            assert_eq!(m.update_with_return(&mut s.clone(), de, &mut 0.0), want);
-            let t = m.update_with_tangent(&mut s, de, &mut st);
-            let h = 1e-9;
-            for c in 0..3 {
-                let (mut up, mut down) = (de, de);
-                up[c] += h;
-                down[c] -= h;
-                let (mut su, mut sd) = (start, start);
-                m.update(&mut su, up, &mut TrescaState::default());
-                m.update(&mut sd, down, &mut TrescaState::default());
-                for r in 0..3 {
-                    let fd = (su[r] - sd[r]) / (2.0 * h);
-                    assert!(
-                        (fd - t[r][c]).abs() < 1e-5 * m.elastic.g,
-                        "{want:?}: D[{r}][{c}] = {} vs {fd} by differences",
-                        t[r][c]
-                    );
-                }
+            assert_eq!(m.update_with_return(&mut start.clone(), de, &mut 0.0), want);
+            assert_tangent_is_the_derivative(&m, start, de);
+        }
+    }
+
+    /// The tangent from `start` over `de` against central differences of
+    /// the update.
+    fn assert_tangent_is_the_derivative(m: &Tresca, start: [f64; 4], de: [f64; 3]) {
+        let t = m.update_with_tangent(&mut start.clone(), de, &mut TrescaState::default());
+        let h = 1e-9;
+        for c in 0..3 {
+            let (mut up, mut down) = (de, de);
+            up[c] += h;
+            down[c] -= h;
+            let (mut su, mut sd) = (start, start);
+            m.update(&mut su, up, &mut TrescaState::default());
+            m.update(&mut sd, down, &mut TrescaState::default());
+            for r in 0..3 {
+                let fd = (su[r] - sd[r]) / (2.0 * h);
+                assert!(
+                    (fd - t[r][c]).abs() < 1e-5 * m.elastic.g,
+                    "{start:?}: D[{r}][{c}] = {} vs {fd} by differences",
+                    t[r][c]
+                );
             }
         }
     }
@@ -710,25 +714,7 @@ mod tests {
                 Return::TensionCutOff,
                 "{start:?}"
             );
-            let mut s = start;
-            let t = m.update_with_tangent(&mut s, de, &mut TrescaState::default());
-            let h = 1e-9;
-            for c in 0..3 {
-                let (mut up, mut down) = (de, de);
-                up[c] += h;
-                down[c] -= h;
-                let (mut su, mut sd) = (start, start);
-                m.update(&mut su, up, &mut TrescaState::default());
-                m.update(&mut sd, down, &mut TrescaState::default());
-                for r in 0..3 {
-                    let fd = (su[r] - sd[r]) / (2.0 * h);
-                    assert!(
-                        (fd - t[r][c]).abs() < 1e-5 * m.elastic.g,
-                        "{start:?}: D[{r}][{c}] = {} vs {fd} by differences",
-                        t[r][c]
-                    );
-                }
-            }
+            assert_tangent_is_the_derivative(&m, start, de);
         }
     }
 }
