@@ -198,7 +198,28 @@ fn bad_bodies_are_errors_naming_the_group_and_what_is_wrong() {
             &["bodies[1].group", "given twice"],
         ),
     ];
-    for (material, bodies, extra, want) in cases {
+    let steps = "[displacement]\nincrement = 1e-3\nmax = 1e-2";
+    let sideways = format!("{steps}\n[solver]\nmode = \"large\"");
+    let small = format!("{steps}\n[solver]\nmode = \"small\"");
+    let cases: Vec<_> = cases
+        .iter()
+        .cloned()
+        .chain([
+            (
+                "soil",
+                format!("{BACK}velocity = [1.0, 0.0]\nmoving_mesh = true"),
+                sideways.as_str(),
+                &["bodies[0].moving_mesh", "\"back\"", "driven along y"][..],
+            ),
+            (
+                "soil",
+                format!("{BACK}velocity = [0.0, -1.0]\nmoving_mesh = true"),
+                small.as_str(),
+                &["bodies[0].moving_mesh", "\"back\"", "large deformation"][..],
+            ),
+        ])
+        .collect();
+    for (material, bodies, extra, want) in &cases {
         let e = wall_case_error(material, bodies, extra);
         for w in *want {
             assert!(e.contains(w), "{w:?} not in: {e}");
@@ -246,6 +267,11 @@ fn a_smooth_wall_pushed_into_tresca_soil_carries_rankines_passive_thrust() {
 /// The rigid footing of meshes/footing-body on elastic soil, its motion
 /// `motion` (keys of its [[bodies]] table), and the rest of the case `rest`.
 fn footing_on_elastic_soil(motion: &str, rest: &str) -> Case {
+    footing_in_mode(motion, rest, "small")
+}
+
+/// The same in strain `mode`.
+fn footing_in_mode(motion: &str, rest: &str, mode: &str) -> Case {
     let mesh = common::root().join("meshes/footing-body-quad-0.2.msh");
     let text = format!(
         r#"
@@ -277,7 +303,7 @@ y = true
 enabled = true
 initial_stress = "k0"
 [solver]
-mode = "small"
+mode = "{mode}"
 evs = false
 force_tolerance = 1e-4
 energy_tolerance = 1e-4
@@ -421,4 +447,100 @@ fn a_rerun_into_the_same_folder_leaves_no_frames_of_the_earlier_run() {
         assert!(!out.join(f).exists(), "{f} is left from the longer run");
     }
     assert!(out.join("grid_0001.vtu").exists() && out.join("notes.txt").exists());
+}
+
+/// The footing on elastic soil driven down in large deformation, the mesh
+/// following it or not.
+fn driven_footing(moving: bool) -> Case {
+    footing_in_mode(
+        &format!("velocity = [0.0, -1.0]\nmoving_mesh = {moving}"),
+        "[displacement]\nincrement = 0.01\nmax = 0.07",
+        "large",
+    )
+}
+
+#[test]
+fn a_moving_mesh_keeps_every_particle_where_it_was_and_the_footing_on_its_row() {
+    let (mut s, _): (Solver<Elastic, 4>, _) = common::solver(&driven_footing(true));
+    // by seed index: the solver may reorder particles that changed cells
+    let n = s.particles.len();
+    let (mut cells, mut x) = (vec![0; n], vec![[0.0; 2]; n]);
+    for i in 0..n {
+        let id = s.particles.id[i] as usize;
+        (cells[id], x[id]) = (s.particles.cell[i], s.particles.x[i]);
+    }
+    // the footing 0.3 m down, past a row of 0.2 m cells; the soil left put
+    let dy = -0.3;
+    for p in &mut s.bodies.list[0].x {
+        p[1] += dy;
+    }
+    s.follow_body().unwrap();
+    // the row under the footing (y = 5) went down with it, the bottom stayed
+    let row: Vec<f64> = s
+        .mesh
+        .nodes
+        .iter()
+        .map(|p| p[1])
+        .filter(|&y| (y - (5.0 + dy)).abs() < 1e-12)
+        .collect();
+    assert_eq!(row.len(), 26, "the 26 nodes of the row under the footing");
+    assert!(s.mesh.nodes.iter().any(|p| p[1] == 0.0));
+    // each particle is found again where it is: in a cell that holds it,
+    // its shape functions interpolating its position
+    let mut changed = 0;
+    for i in 0..n {
+        let id = s.particles.id[i] as usize;
+        assert_eq!(s.particles.x[i], x[id]);
+        let nodes = s.shape.cell_nodes[s.particles.cell[i] as usize];
+        let mut at = [0.0; 2];
+        for (&node, &w) in nodes.iter().zip(&s.shape.n[i]) {
+            let q = s.mesh.nodes[node as usize];
+            at[0] += w * q[0];
+            at[1] += w * q[1];
+        }
+        assert!(
+            (at[0] - x[id][0]).abs() < 1e-12 && (at[1] - x[id][1]).abs() < 1e-12,
+            "particle {id} at {:?} interpolates to {at:?}",
+            x[id]
+        );
+        assert!(
+            s.shape.n[i].iter().all(|&n| n >= -1e-12),
+            "{:?}",
+            s.shape.n[i]
+        );
+        changed += usize::from(s.particles.cell[i] != cells[id]);
+    }
+    // the squeezed rows moved under the soil: most particles changed cells
+    assert!(changed > n / 2, "{changed}");
+}
+
+/// The footing's secant stiffness, kPa/m, at each displacement step.
+fn secant_stiffness(moving: bool) -> Vec<f64> {
+    let case = driven_footing(moving);
+    let file = std::path::Path::new("moving.toml");
+    let (_, out) = common::run_quietly(&case, file, &format!("moving-{moving}"));
+    let csv = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
+    csv.lines()
+        .skip(2)
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').take(4).map(|v| v.parse().unwrap()).collect();
+            f[1] / f[3]
+        })
+        .collect()
+}
+
+#[test]
+fn with_the_mesh_following_it_the_footing_crosses_a_row_without_a_jump() {
+    // the footing's lowest particles are 5 cm above its bottom: at 5 cm on a
+    // fixed mesh they cross into the row below, and contact moves down a row
+    let jump = |k: &[f64]| {
+        k.windows(2)
+            .map(|w| (w[1] / w[0] - 1.0).abs())
+            .fold(0.0, f64::max)
+    };
+    let (moving, fixed) = (secant_stiffness(true), secant_stiffness(false));
+    assert_eq!((moving.len(), fixed.len()), (7, 7));
+    // measured: 1.4% with the mesh following, 4.0% without
+    assert!(jump(&moving) < 0.02, "{moving:?}");
+    assert!(jump(&fixed) > 0.03, "{fixed:?}");
 }

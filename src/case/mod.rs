@@ -105,6 +105,11 @@ pub struct BodyEntry {
     /// Adhesion's alpha: the interface carries alpha c in shear.
     #[serde(default)]
     pub adhesion: f64,
+    /// The mesh follows the body (driven along y, large deformation): the
+    /// rows across it move with it, those below squeeze, those above
+    /// stretch, so its faces stay on grid lines.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub moving_mesh: bool,
 }
 
 fn on_particles() -> LoadOn {

@@ -408,6 +408,7 @@ fn rigid_bodies(
             volume: p.volume,
             mass: p.mass,
             cell: p.cell,
+            moving_mesh: b.moving_mesh,
         });
     }
     Ok(out)

@@ -453,6 +453,23 @@ impl Case {
                             "one body can be driven by the displacement steps".into(),
                         );
                     }
+                    if b.moving_mesh {
+                        let why = if !b.velocity.is_some_and(|v| v[0] == 0.0 && v[1] != 0.0) {
+                            Some("is for a body driven along y: velocity = [0, v]")
+                        } else if self.solver.mode != super::Mode::Large {
+                            Some("is for large deformation: solver.mode = \"large\"")
+                        } else if self.bodies[..i].iter().any(|o| o.moving_mesh) {
+                            Some("follows one body only")
+                        } else {
+                            None
+                        };
+                        if let Some(why) = why {
+                            return bad(
+                                &path("moving_mesh"),
+                                format!("body {g:?}: moving_mesh {why}"),
+                            );
+                        }
+                    }
                     if let Some(f) = b.force {
                         if f == [0.0; 2] {
                             return bad(

@@ -185,46 +185,22 @@ impl Mesh {
             for a in 0..k {
                 pts[a] = nodes[conn[a] as usize];
             }
-            let mut area = signed_area(&pts[..k]);
-            if area < 0.0 {
+            if signed_area(&pts[..k]) < 0.0 {
                 conn[..k].reverse();
                 pts[..k].reverse();
-                area = -area;
                 if reoriented == 0 {
                     first_reoriented = tag;
                 }
                 reoriented += 1;
             }
-            let mut longest2 = 0.0f64;
-            for a in 0..k {
-                let b = (a + 1) % k;
-                let (dx, dy) = (pts[b][0] - pts[a][0], pts[b][1] - pts[a][1]);
-                longest2 = longest2.max(dx * dx + dy * dy);
-            }
-            let longest = longest2.sqrt();
-            if area <= 1e-12 * longest2 || !area.is_finite() {
-                return Err(MeshError::ZeroArea { tag, area });
-            }
-            if kind == CellKind::Quad4 {
-                // Every corner must turn left, or the bilinear map folds over.
-                for a in 0..4 {
-                    let p = pts[(a + 3) % 4];
-                    let q = pts[a];
-                    let r = pts[(a + 1) % 4];
-                    let cross = (q[0] - p[0]) * (r[1] - q[1]) - (q[1] - p[1]) * (r[0] - q[0]);
-                    if cross <= 1e-12 * longest2 {
-                        return Err(MeshError::NonConvex {
-                            tag,
-                            corner: a + 1,
-                            node: node_tags[conn[a] as usize],
-                        });
-                    }
-                }
-            }
-            let height = match kind {
-                CellKind::Tri3 => 2.0 * area / longest,
-                CellKind::Quad4 => area / longest,
-            };
+            let (area, height) = cell_geometry(kind, &pts).map_err(|bad| match bad {
+                BadCell::Flat(area) => MeshError::ZeroArea { tag, area },
+                BadCell::Folded(a) => MeshError::NonConvex {
+                    tag,
+                    corner: a + 1,
+                    node: node_tags[conn[a] as usize],
+                },
+            })?;
             cells.push(conn);
             kinds.push(kind);
             cell_tags.push(tag);
@@ -301,6 +277,28 @@ impl Mesh {
             out[a] = self.nodes[conn[a] as usize];
         }
         out
+    }
+
+    /// Areas and heights again after the nodes moved (a moving mesh): a
+    /// cell the move flattened or folded is an error naming it.
+    pub fn refresh_geometry(&mut self) -> Result<(), MeshError> {
+        for c in 0..self.cells.len() {
+            let pts = self.corners(c);
+            let (area, height) = cell_geometry(self.kinds[c], &pts).map_err(|bad| {
+                let tag = self.cell_tags[c];
+                match bad {
+                    BadCell::Flat(area) => MeshError::ZeroArea { tag, area },
+                    BadCell::Folded(a) => MeshError::NonConvex {
+                        tag,
+                        corner: a + 1,
+                        node: self.node_tags[self.cells[c][a] as usize],
+                    },
+                }
+            })?;
+            self.areas[c] = area;
+            self.heights[c] = height;
+        }
+        Ok(())
     }
 
     /// The smallest cell height, for the critical time step (Eq. 13).
@@ -390,6 +388,47 @@ impl Mesh {
         }
         g
     }
+}
+
+/// Why a counter-clockwise cell is unusable.
+enum BadCell {
+    /// No area (or not a number).
+    Flat(f64),
+    /// A quad's corner (local index) turns right: the bilinear map folds.
+    Folded(usize),
+}
+
+/// A counter-clockwise cell's area and its height for the time step: 2A /
+/// longest edge for a triangle (its smallest altitude), A / longest edge
+/// for a quad.
+fn cell_geometry(kind: CellKind, pts: &Corners) -> Result<(f64, f64), BadCell> {
+    let k = kind.nodes();
+    let area = signed_area(&pts[..k]);
+    let mut longest2 = 0.0f64;
+    for a in 0..k {
+        let b = (a + 1) % k;
+        let (dx, dy) = (pts[b][0] - pts[a][0], pts[b][1] - pts[a][1]);
+        longest2 = longest2.max(dx * dx + dy * dy);
+    }
+    let longest = longest2.sqrt();
+    if area <= 1e-12 * longest2 || !area.is_finite() {
+        return Err(BadCell::Flat(area));
+    }
+    if kind == CellKind::Quad4 {
+        for a in 0..4 {
+            let p = pts[(a + 3) % 4];
+            let q = pts[a];
+            let r = pts[(a + 1) % 4];
+            let cross = (q[0] - p[0]) * (r[1] - q[1]) - (q[1] - p[1]) * (r[0] - q[0]);
+            if cross <= 1e-12 * longest2 {
+                return Err(BadCell::Folded(a));
+            }
+        }
+    }
+    Ok(match kind {
+        CellKind::Tri3 => (area, 2.0 * area / longest),
+        CellKind::Quad4 => (area, area / longest),
+    })
 }
 
 fn build_node_cells(n_nodes: usize, cells: &[[u32; 4]], kinds: &[CellKind]) -> Csr {

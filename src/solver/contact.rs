@@ -65,6 +65,8 @@ pub struct BodySpec {
     pub volume: Vec<f64>,
     pub mass: Vec<f64>,
     pub cell: Vec<u32>,
+    /// The mesh follows it (a body driven along y): see [`super::moving_mesh`].
+    pub moving_mesh: bool,
 }
 
 /// A rigid body in the solve.
@@ -77,6 +79,7 @@ pub struct RigidBody {
     pub volume: Vec<f64>,
     pub mass: Vec<f64>,
     pub cell: Vec<u32>,
+    pub moving_mesh: bool,
     pub total_mass: f64,
     /// Its extent across its direction of motion (across y for a free or
     /// held body), m: a driven body's reaction over it is a pressure.
@@ -128,6 +131,7 @@ impl RigidBody {
             volume: spec.volume,
             mass: spec.mass,
             cell: spec.cell,
+            moving_mesh: spec.moving_mesh,
             velocity: [0.0; 2],
             displacement: [0.0; 2],
             force: [0.0; 2],

@@ -143,6 +143,15 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
             // the force of a settlement increment is the elastic reaction
             // to it, measured on the first (reference) step
             Stage::Settlement { from, to, .. } => {
+                if s.moving.is_some() {
+                    // the squeezed cells under a body the mesh follows
+                    e.dt = super::explicit::critical_time_step(
+                        &s.mesh,
+                        &s.particles,
+                        &s.materials,
+                        e.courant,
+                    );
+                }
                 e.ramp_steps = super::explicit::shear_transit_steps(s, e.dt);
                 e.pending_settlement = (to - from) / e.ramp_steps as f64;
                 self.reaction_per_settlement * (to - from).abs()

@@ -49,6 +49,8 @@ pub struct PhaseTimes {
 #[derive(Clone, Debug)]
 pub struct Explicit {
     pub dt: f64,
+    /// The Courant number of `dt`, for a moving mesh's new one.
+    pub courant: f64,
     pub damping: Damping,
     pub momentum: Vec<[f64; 2]>,
     pub acc: Vec<[f64; 2]>,
@@ -145,6 +147,7 @@ impl Explicit {
         let n = s.mesh.n_nodes();
         Explicit {
             dt: critical_time_step(&s.mesh, &s.particles, &s.materials, courant),
+            courant,
             damping: if adaptive_damping {
                 Damping::Adaptive { c: 0.0 }
             } else {
@@ -215,6 +218,7 @@ impl Explicit {
         s.update_positions()?;
         if !s.bodies.is_empty() {
             self.move_bodies(s);
+            s.follow_body()?;
         }
         lap(|t| &mut t.relocate, &mut self.timing);
         s.steps += 1;

@@ -146,38 +146,14 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
                         xp[0] += d[0];
                         xp[1] += d[1];
                         *vol *= 1.0 + de[i][0] + de[i][1];
-                        let cu = *c as usize;
-                        let followed = if affine.is_affine[cu] {
-                            affine.follow(mesh, cu, *xip, d)
-                        } else {
-                            locate::follow(mesh, cu, *xp, *xip)
-                        };
-                        if let Some((new, nn, g)) = followed {
-                            // the common case: still in its cell, nodes unchanged
-                            *xip = new;
-                            *n = nn;
-                            *grad = g;
-                            continue;
-                        }
-                        match locate::find_cell(mesh, *c, *xp) {
-                            Some((nc, new)) => {
-                                *c = nc;
-                                *xip = new;
+                        let affine = Some(affine).filter(|a| a.is_affine[*c as usize]);
+                        match relocate(mesh, affine, d, *xp, c, xip, n, grad) {
+                            Some(true) => {
                                 moved.fetch_add(1, Ordering::Relaxed);
                             }
-                            None => {
-                                let mut l = left.lock().expect("no panics hold this lock");
-                                // the lowest seed index, whatever the chunk order
-                                let id = ids[i];
-                                if l.as_ref().is_none_or(|&(j, _)| id < j) {
-                                    *l = Some((id, *xp));
-                                }
-                                continue;
-                            }
+                            Some(false) => {}
+                            None => note_left(&left, ids[i], *xp),
                         }
-                        let (nn, g) = locate::shape_at(mesh, *c as usize, *xip);
-                        *n = nn;
-                        *grad = g;
                     }
                 });
         }
@@ -189,13 +165,109 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             });
         }
         if large {
-            let moved = moved.into_inner();
-            if moved > 0 {
-                self.refresh_active();
-                self.note_cell_changes(moved);
-            }
-            self.refresh_load_points()?;
+            self.after_relocation(moved.into_inner())?;
         }
         Ok(())
+    }
+
+    /// After a moving mesh's nodes moved under particles that did not: each
+    /// particle's cell, natural coordinates and shape functions again.
+    pub fn follow_mesh(&mut self) -> Result<(), SolveError> {
+        self.shape.affine.refresh(&self.mesh);
+        let moved = AtomicUsize::new(0);
+        let left = std::sync::Mutex::new(None);
+        {
+            let mesh = &self.mesh;
+            let sh = &mut self.shape;
+            let p = &mut self.particles;
+            let (ids, x) = (&p.id, &p.x);
+            let n = x.len();
+            (
+                sh.n.par_chunks_mut(CHUNK),
+                sh.grad.par_chunks_mut(CHUNK),
+                p.cell.par_chunks_mut(CHUNK),
+                p.xi.par_chunks_mut(CHUNK),
+            )
+                .into_par_iter()
+                .with_min_len(min_chunks(n))
+                .enumerate()
+                .for_each(|(k, (n_s, grad_s, cell, xi))| {
+                    let parts = n_s.iter_mut().zip(grad_s).zip(cell).zip(xi);
+                    for (j, (((n, grad), c), xip)) in parts.enumerate() {
+                        let i = k * CHUNK + j;
+                        match relocate(mesh, None, [0.0; 2], x[i], c, xip, n, grad) {
+                            Some(true) => {
+                                moved.fetch_add(1, Ordering::Relaxed);
+                            }
+                            Some(false) => {}
+                            None => note_left(&left, ids[i], x[i]),
+                        }
+                    }
+                });
+        }
+        if let Some((id, x)) = left.into_inner().expect("no panics hold this lock") {
+            return Err(SolveError::LeftMesh {
+                particle: id as usize,
+                x,
+                step: self.steps,
+            });
+        }
+        self.after_relocation(moved.into_inner())
+    }
+
+    /// The active grid, the particles' order and the surface loads' points
+    /// after `moved` particles changed cells.
+    fn after_relocation(&mut self, moved: usize) -> Result<(), SolveError> {
+        if moved > 0 {
+            self.refresh_active();
+            self.note_cell_changes(moved);
+        }
+        self.refresh_load_points()
+    }
+}
+
+/// A particle now at `xp`, last at natural coordinates `xi` in cell `c`
+/// (and moved by `d`, which an affine cell's inverse Jacobian turns into
+/// natural coordinates): its cell, coordinates, N and dN/dx now. Returns
+/// whether it changed cells, None when it left the mesh.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn relocate(
+    mesh: &crate::mesh::Mesh,
+    affine: Option<&locate::Affine>,
+    d: [f64; 2],
+    xp: [f64; 2],
+    c: &mut u32,
+    xi: &mut [f64; 2],
+    n: &mut [f64; 4],
+    grad: &mut [[f64; 2]; 4],
+) -> Option<bool> {
+    let cu = *c as usize;
+    let followed = match affine {
+        Some(a) => a.follow(mesh, cu, *xi, d),
+        None => locate::follow(mesh, cu, xp, *xi),
+    };
+    if let Some((new, nn, g)) = followed {
+        // the common case: still in its cell, nodes unchanged
+        *xi = new;
+        *n = nn;
+        *grad = g;
+        return Some(false);
+    }
+    let (nc, new) = locate::find_cell(mesh, *c, xp)?;
+    *c = nc;
+    *xi = new;
+    let (nn, g) = locate::shape_at(mesh, nc as usize, new);
+    *n = nn;
+    *grad = g;
+    Some(true)
+}
+
+/// Keep the particle that left the mesh with the lowest seed index,
+/// whatever the chunk order.
+fn note_left(left: &std::sync::Mutex<Option<(u32, [f64; 2])>>, id: u32, x: [f64; 2]) {
+    let mut l = left.lock().expect("no panics hold this lock");
+    if l.as_ref().is_none_or(|&(j, _)| id < j) {
+        *l = Some((id, x));
     }
 }

@@ -52,7 +52,15 @@ impl Affine {
             jinv: vec![[[0.0; 2]; 2]; mesh.n_cells()],
             is_affine: vec![false; mesh.n_cells()],
         };
+        a.refresh(mesh);
+        a
+    }
+
+    /// Again, in place, after the mesh's nodes moved.
+    pub fn refresh(&mut self, mesh: &Mesh) {
+        let a = self;
         for c in 0..mesh.n_cells() {
+            a.is_affine[c] = false;
             let p = mesh.corners(c);
             let j = match mesh.kinds[c] {
                 CellKind::Tri3 => Tri3::jacobian(&p, Tri3::CENTRE),
@@ -77,7 +85,6 @@ impl Affine {
             ];
             a.is_affine[c] = true;
         }
-        a
     }
 
     /// A particle of affine cell `c` at `xi` moved by `dx`: its new natural

@@ -3,7 +3,7 @@
 //! - [`state`]: the solver state every driver shares, [`boundary`] its loads,
 //!   [`kinematics`] the update from nodal displacements to the particles;
 //! - [`explicit`]: the explicit time step (Eq. 10-16), with [`contact`]
-//!   against rigid bodies;
+//!   against rigid bodies, and a [`moving_mesh`] that follows a driven one;
 //! - [`driver`]: bringing a stage to equilibrium (dynamic relaxation);
 //! - [`implicit`]: Newton's method on the grid instead, over [`sparse`];
 //! - [`loading`]: quasi-static load stepping, reported to an observer;
@@ -21,6 +21,7 @@ pub mod kinematics;
 pub mod layout;
 pub mod loading;
 pub mod locate;
+pub mod moving_mesh;
 pub mod par;
 pub mod problem;
 pub mod reorder;
@@ -59,6 +60,12 @@ pub enum SolveError {
     /// NaN, infinity or a velocity past physical sense.
     #[error("numerical blow-up in time step {step}: {what}")]
     Blowup { step: u64, what: String },
+    #[error("in time step {step}: {source}")]
+    MovingMesh {
+        step: u64,
+        #[source]
+        source: moving_mesh::MovingMeshError,
+    },
 }
 
 /// A problem the solver cannot start on.
@@ -74,4 +81,6 @@ pub enum SetupError {
     Load(String),
     #[error("a random strength field on material {0}, whose model has no strength")]
     NoStrength(usize),
+    #[error("{0}")]
+    MovingMesh(String),
 }

@@ -5,7 +5,7 @@
 use super::boundary::Loads;
 use super::layout::Layout;
 use super::problem::{Formulation, InitialStress, Problem};
-use super::{SetupError, contact, evs, locate, reorder};
+use super::{SetupError, SolveError, contact, evs, locate, moving_mesh, reorder};
 use crate::material::Material;
 use crate::mesh::Mesh;
 use crate::particles::Particles;
@@ -80,6 +80,8 @@ pub struct Solver<M: Material, const NODES: usize> {
     pub random_strength: bool,
     /// Rigid bodies in contact with the material.
     pub bodies: contact::Bodies,
+    /// The mesh that follows a driven body, if one asks for it.
+    pub moving: Option<moving_mesh::MovingMesh>,
 }
 
 impl<M: Material, const NODES: usize> Solver<M, NODES> {
@@ -176,6 +178,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             steps: 0,
             random_strength: false,
             bodies: contact::Bodies::new(bodies, &mesh),
+            moving: None,
             mesh,
             particles,
         };
@@ -188,6 +191,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             }
         }
         s.random_strength = strength.is_some();
+        s.moving = s.moving_mesh()?;
         // Room for every cell and node to become active: a step never grows a Vec.
         s.layout.reserve(&s.mesh, n_p);
         for i in 0..n_p {
@@ -210,6 +214,63 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             s.geostatic_stress(g.g);
         }
         Ok(s)
+    }
+
+    /// The moving mesh a body asks for: one, driven along y, its cells
+    /// inside the mesh.
+    fn moving_mesh(&self) -> Result<Option<moving_mesh::MovingMesh>, SetupError> {
+        let mut found = None;
+        for (k, b) in self.bodies.list.iter().enumerate() {
+            if !b.moving_mesh {
+                continue;
+            }
+            let bad =
+                |what: &str| Err(SetupError::MovingMesh(format!("body {:?}: {what}", b.name)));
+            if found.is_some() {
+                return bad("one body can have the mesh follow it");
+            }
+            if !matches!(b.motion, contact::Motion::Driven { direction } if direction[0] == 0.0) {
+                return bad("the mesh follows a body driven along y only (velocity = [0, v])");
+            }
+            if self.formulation.mode != super::Mode::Large {
+                return bad("a moving mesh is for large deformation (solver.mode = \"large\")");
+            }
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for &c in &b.cell {
+                let c = c as usize;
+                for &n in &self.mesh.cells[c][..self.mesh.kinds[c].nodes()] {
+                    lo = lo.min(self.mesh.nodes[n as usize][1]);
+                    hi = hi.max(self.mesh.nodes[n as usize][1]);
+                }
+            }
+            let Some(m) = moving_mesh::MovingMesh::new(&self.mesh, k, (lo, hi), b.x[0][1]) else {
+                return bad(
+                    "its cells reach the mesh's bottom or top: a moving mesh needs cells below and above it to squeeze and stretch",
+                );
+            };
+            found = Some(m);
+        }
+        Ok(found)
+    }
+
+    /// Move the nodes after a body the mesh follows, and the particles'
+    /// cells with them.
+    pub fn follow_body(&mut self) -> Result<(), SolveError> {
+        let Some(m) = self.moving.as_mut() else {
+            return Ok(());
+        };
+        let b = &self.bodies.list[m.body];
+        let dy = m.offset(b.x[0][1]);
+        let moved =
+            m.place(&mut self.mesh, dy, &b.name)
+                .map_err(|source| SolveError::MovingMesh {
+                    step: self.steps,
+                    source,
+                })?;
+        if moved {
+            self.follow_mesh()?;
+        }
+        Ok(())
     }
 
     /// Recompute particle `i`'s shape functions in its cell.

@@ -1,0 +1,173 @@
+//! A moving mesh (Beuth 2012; the "moving mesh" of Anura3D) under a rigid
+//! body driven along y. The nodes across the body's height move with it,
+//! those below compress towards the mesh's bottom, those above stretch from
+//! its top, each zone by a map affine in y. The body's faces so stay where
+//! they were on the grid: contact acts at its true bottom, not at the next
+//! row of nodes its lowest particles have crossed into, and the soil just
+//! under it moves with its cells instead of crossing them.
+
+use crate::mesh::{Mesh, MeshError};
+
+/// The zones of a moving mesh, in the mesh's first (reference) coordinates.
+#[derive(Clone, Debug)]
+pub struct MovingMesh {
+    /// Which body it follows.
+    pub body: usize,
+    /// Every node where the mesh was read.
+    reference: Vec<[f64; 2]>,
+    /// The mesh's bottom and top (fixed), and the body's lowest and highest
+    /// node (the band that moves with it).
+    bottom: f64,
+    lo: f64,
+    hi: f64,
+    top: f64,
+    /// The body's offset the nodes were last placed for, m.
+    placed: f64,
+    /// Where the body's first particle started, in y.
+    start: f64,
+}
+
+/// Below this share of its first height the compressed zone is too fine to
+/// trust (and soon folds).
+pub const MIN_SQUEEZE: f64 = 0.25;
+
+/// Why the mesh cannot follow the body.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MovingMeshError {
+    #[error(
+        "the moving mesh under body {body:?} is squeezed to {share:.0}% of its height below the body (at most {:.0}%): deepen the mesh or end the penetration sooner",
+        100.0 * (1.0 - MIN_SQUEEZE)
+    )]
+    Squeezed { body: String, share: f64 },
+    #[error("the moving mesh under body {body:?}: {source}")]
+    Cell {
+        body: String,
+        #[source]
+        source: MeshError,
+    },
+}
+
+impl MovingMesh {
+    /// The zones for body `body`, whose cells span `lo..hi` in y and whose
+    /// first particle starts at `start`; None when that band does not lie
+    /// strictly inside the mesh (nothing to compress or stretch).
+    pub fn new(mesh: &Mesh, body: usize, (lo, hi): (f64, f64), start: f64) -> Option<Self> {
+        let (mut bottom, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in &mesh.nodes {
+            bottom = bottom.min(p[1]);
+            top = top.max(p[1]);
+        }
+        (bottom < lo && lo < hi && hi < top).then(|| MovingMesh {
+            body,
+            reference: mesh.nodes.clone(),
+            bottom,
+            lo,
+            hi,
+            top,
+            placed: 0.0,
+            start,
+        })
+    }
+
+    /// Where a node first at `y` goes when the body is `dy` from where it
+    /// started.
+    pub fn map(&self, y: f64, dy: f64) -> f64 {
+        if y <= self.lo {
+            self.bottom + (y - self.bottom) * (self.lo + dy - self.bottom) / (self.lo - self.bottom)
+        } else if y >= self.hi {
+            self.top - (self.top - y) * (self.top - self.hi - dy) / (self.top - self.hi)
+        } else {
+            y + dy
+        }
+    }
+
+    /// The body's offset from where it started, its first particle now at `y`.
+    pub fn offset(&self, y: f64) -> f64 {
+        y - self.start
+    }
+
+    /// Put the nodes where the body at offset `dy` wants them, with the
+    /// cells' areas and heights. Returns whether they moved.
+    pub fn place(&mut self, mesh: &mut Mesh, dy: f64, name: &str) -> Result<bool, MovingMeshError> {
+        if dy == self.placed {
+            return Ok(false);
+        }
+        let below = (self.lo + dy - self.bottom) / (self.lo - self.bottom);
+        let above = (self.top - self.hi - dy) / (self.top - self.hi);
+        let share = below.min(above);
+        if share < MIN_SQUEEZE {
+            return Err(MovingMeshError::Squeezed {
+                body: name.into(),
+                share: 100.0 * (1.0 - share),
+            });
+        }
+        for (p, r) in mesh.nodes.iter_mut().zip(&self.reference) {
+            p[1] = self.map(r[1], dy);
+        }
+        self.placed = dy;
+        mesh.refresh_geometry()
+            .map_err(|source| MovingMeshError::Cell {
+                body: name.into(),
+                source,
+            })?;
+        Ok(true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::CellKind;
+    use crate::mesh::block::Block;
+
+    /// 2 x 5 quads of 1 m.
+    fn column() -> Mesh {
+        Block {
+            width: 2.0,
+            height: 5.0,
+            h: 1.0,
+            cells: CellKind::Quad4,
+            footing: 1.0,
+            air: 0.0,
+        }
+        .mesh()
+        .unwrap()
+    }
+
+    #[test]
+    fn the_band_moves_with_the_body_and_the_zones_either_side_stay_affine() {
+        // 2 x 5 quads of 1 m, the band from y = 3 to 4
+        let mut mesh = column();
+        let mut mm = MovingMesh::new(&mesh, 0, (3.0, 4.0), 3.5).unwrap();
+        let area: f64 = mesh.areas.iter().sum();
+        assert!(mm.place(&mut mesh, -0.6, "footing").unwrap());
+        assert!(!mm.place(&mut mesh, -0.6, "footing").unwrap());
+        for (p, r) in mesh.nodes.iter().zip(&mm.reference) {
+            let want = match r[1] {
+                y if y <= 3.0 => y * 2.4 / 3.0,
+                y if y >= 4.0 => 5.0 - (5.0 - y) * 1.6,
+                y => y - 0.6,
+            };
+            assert!((p[1] - want).abs() < 1e-14, "{r:?} went to {p:?}");
+            assert_eq!(p[0], r[0]);
+        }
+        // the cells tile the same rectangle: the areas still sum to it
+        let now: f64 = mesh.areas.iter().sum();
+        assert!((now - area).abs() < 1e-12 * area);
+        let min = mesh.heights.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!((min - 0.8).abs() < 1e-14, "{min}");
+        // back where it started
+        mm.place(&mut mesh, 0.0, "footing").unwrap();
+        assert_eq!(mesh.nodes, mm.reference);
+    }
+
+    #[test]
+    fn squeezing_the_zone_below_past_its_limit_is_an_error() {
+        let mut mesh = column();
+        let mut mm = MovingMesh::new(&mesh, 0, (3.0, 4.0), 3.5).unwrap();
+        let e = mm.place(&mut mesh, -2.4, "footing").unwrap_err();
+        assert!(e.to_string().contains("squeezed to 80%"), "{e}");
+        // a band touching the mesh's edge has nothing to compress
+        assert!(MovingMesh::new(&mesh, 0, (0.0, 1.0), 0.5).is_none());
+    }
+}
