@@ -363,29 +363,36 @@ fn a_rigid_footing_under_a_prescribed_force_carries_it_and_its_weight() {
 #[test]
 fn contact_gives_the_same_bits_on_1_and_2_threads() {
     let file = common::root().join("cases/footing-rigid-rough.toml");
-    let mut outs = Vec::new();
-    for threads in [1, 2] {
-        // large deformation on the regular quads: the particles cross cells
-        let uniform = common::root().join("meshes/footing-body-quad-0.2.msh");
-        let sets = [
-            "displacement.max=0.003".to_string(),
-            "solver.mode=large".to_string(),
-            format!("mesh.file={}", uniform.display()),
-            format!("solver.threads={threads}"),
-        ];
-        let case = Case::read(&file, &sets).unwrap();
-        let (_, out) = common::run_quietly(&case, &file, &format!("threads-{threads}"));
-        outs.push(out);
-    }
-    for f in [
-        "load_displacement.csv",
-        "bodies.csv",
-        "grid_0001.vtu",
-        "particles_0001.vtu",
-    ] {
-        let a = std::fs::read(outs[0].join(f)).unwrap();
-        let b = std::fs::read(outs[1].join(f)).unwrap();
-        assert!(a == b, "{f} differs between 1 and 2 threads");
+    for moving in [false, true] {
+        let mut outs = Vec::new();
+        for threads in [1, 2] {
+            // large deformation on the regular quads: the particles cross cells
+            let uniform = common::root().join("meshes/footing-body-quad-0.2.msh");
+            let sets = [
+                "displacement.max=0.003".to_string(),
+                "solver.mode=large".to_string(),
+                format!("mesh.file={}", uniform.display()),
+                format!("solver.threads={threads}"),
+                format!("bodies.0.moving_mesh={moving}"),
+            ];
+            let case = Case::read(&file, &sets).unwrap();
+            let name = format!("threads-{threads}-{moving}");
+            let (_, out) = common::run_quietly(&case, &file, &name);
+            outs.push(out);
+        }
+        for f in [
+            "load_displacement.csv",
+            "bodies.csv",
+            "grid_0001.vtu",
+            "particles_0001.vtu",
+        ] {
+            let a = std::fs::read(outs[0].join(f)).unwrap();
+            let b = std::fs::read(outs[1].join(f)).unwrap();
+            assert!(
+                a == b,
+                "{f} differs between 1 and 2 threads (moving mesh {moving})"
+            );
+        }
     }
 }
 
