@@ -11,7 +11,7 @@
     python3 scripts/contact.py                 # all, 2 at a time (25 minutes)
     python3 scripts/contact.py --only wall     # the walls alone
     python3 scripts/contact.py --band wall-active:87.3:88.2   # exit 1 outside
-    python3 scripts/contact.py --penetration   # the smooth footing to a settlement of B
+    python3 scripts/contact.py --penetration   # the rough footing to a settlement of B
 
 Prints a table and writes results/contact/contact.{csv,md} and a plot of
 the footing curves. The incline and the elastic footing are tests
@@ -48,7 +48,7 @@ def main():
     ap.add_argument("--only", nargs="*", help="runs whose names start so (footing, wall, footing-smooth-quad, ...)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--penetration", action="store_true",
-                    help="push the smooth footing (0.2 m quads) down 2 m = B in 10 mm steps, and draw the heave")
+                    help="push the rough footing (0.2 m quads, 9 particles a cell, the mesh following it) down 2 m = B in 10 mm steps, and draw the heave")
     ap.add_argument("--band", action="append", default=[], help="run:lo:hi, the value's band (exit 1 outside)")
     ap.add_argument("--out", default=OUT)
     a = ap.parse_args()
@@ -99,26 +99,42 @@ def main():
 
 
 def penetration(out_dir):
-    """The smooth rigid footing pushed down to a settlement of B = 2 m in
-    large deformation: its reaction curve, and the particles at four
-    settlements coloured by their displacement (the heave)."""
+    """The rough rigid footing (adhesion c) pushed down to a settlement of
+    B = 2 m in large deformation, on the regular 0.2 m quads with 9
+    particles a cell and the mesh following the footing: its reaction
+    curve, and the particles at four settlements coloured by their
+    displacement (the heave)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import meshio
     import numpy as np
-    out = os.path.join(out_dir, "penetration-smooth")
-    r = common.run("penetration-smooth", out_dir, os.path.join(CASES, "footing-rigid-smooth.toml"),
+    out = os.path.join(out_dir, "penetration-rough")
+    r = common.run("penetration-rough", out_dir, os.path.join(CASES, "footing-rigid-rough.toml"),
                    [UNIFORM, "solver.mode=large", "displacement.increment=0.01", "displacement.max=2.0",
+                    # 4 particles a cell swing twice as far as 9 as they cross cells
+                    "particles.per_cell=9", "bodies.0.moving_mesh=true",
                     # past 1.5 m a step's force error stalls near 2%
                     "solver.force_tolerance=0.02", "solver.max_steps_per_load_step=100000",
                     "output.every=50"], threads=0)
     s, q = common.curve(out)
     print(f"penetration: {len(s)} steps to {s[-1] if s else 0:.2f} m in {r['wall']:.0f} s; "
           f"plateau q_u/c = {r.get('qu_over_c')}; stopped: {r.get('stop', {}).get('reason')}")
+    # past 0.3 m, against pi + 2 + gamma d / c (the trench stays open)
+    import tomllib
+    with open(os.path.join(CASES, "footing-rigid-rough.toml"), "rb") as f:
+        soil = tomllib.load(f)["materials"][0]
+    gamma_c = soil["density"] * 9.81 / soil["cohesion"]
+    deep = [(d, v) for d, v in zip(s, q) if d > 0.3]
+    if deep:
+        vals = [v for _, v in deep]
+        print(f"past 0.3 m: q/c mean {sum(vals) / len(vals):.3f}, from {min(vals):.3f} to {max(vals):.3f}; "
+              f"pi + 2 + gamma d / c from {common.PI2 + gamma_c * deep[0][0]:.3f} to {common.PI2 + gamma_c * deep[-1][0]:.3f}")
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
-    ax.plot([0] + s, [0] + q, lw=1.5, label="rigid smooth footing, 0.2 m quads")
+    ax.plot([0] + s, [0] + q, lw=1.5, label="rigid rough footing, 0.2 m quads, 9 particles a cell, moving mesh")
     ax.axhline(common.PI2, color="k", ls="--", lw=1, label="π + 2")
+    ax.plot([0] + s, [common.PI2 + gamma_c * d for d in [0] + s], color="k", ls=":", lw=1,
+            label="π + 2 + γd/c (the trench open)")
     ax.set_xlabel("settlement of the footing (m)")
     ax.set_ylabel("q / c")
     ax.grid(alpha=0.3)
