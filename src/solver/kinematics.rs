@@ -157,15 +157,9 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
                     }
                 });
         }
-        if let Some((id, x)) = left.into_inner().expect("no panics hold this lock") {
-            return Err(SolveError::LeftMesh {
-                particle: id as usize,
-                x,
-                step: self.steps,
-            });
-        }
         if large {
-            self.after_relocation(moved.into_inner())?;
+            let left = left.into_inner().expect("no panics hold this lock");
+            self.after_relocation(left, moved.into_inner())?;
         }
         Ok(())
     }
@@ -205,19 +199,25 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
                     }
                 });
         }
-        if let Some((id, x)) = left.into_inner().expect("no panics hold this lock") {
+        let left = left.into_inner().expect("no panics hold this lock");
+        self.after_relocation(left, moved.into_inner())
+    }
+
+    /// The active grid, the particles' order and the surface loads' points
+    /// after `moved` particles changed cells; an error if one (`left`, its
+    /// seed index and position) left the mesh.
+    fn after_relocation(
+        &mut self,
+        left: Option<(u32, [f64; 2])>,
+        moved: usize,
+    ) -> Result<(), SolveError> {
+        if let Some((id, x)) = left {
             return Err(SolveError::LeftMesh {
                 particle: id as usize,
                 x,
                 step: self.steps,
             });
         }
-        self.after_relocation(moved.into_inner())
-    }
-
-    /// The active grid, the particles' order and the surface loads' points
-    /// after `moved` particles changed cells.
-    fn after_relocation(&mut self, moved: usize) -> Result<(), SolveError> {
         if moved > 0 {
             self.refresh_active();
             self.note_cell_changes(moved);
