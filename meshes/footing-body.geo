@@ -4,13 +4,16 @@
 // quads = 1: regular quads of size h; quads = 0: Gmsh's triangles of size h.
 // edge > 0: graded from h to cells of size edge at the footing's edge, where
 // the rigid footing's stress is singular (quads then Gmsh's, unstructured).
+// air: the height of the mesh above the soil (taller for a penetration
+// with the mesh following the footing, whose air moves down with it).
 // Regenerate the .msh files with: python3 scripts/make_meshes.py --body ...
-// (--graded quad|tri h edge for the graded ones)
+// (--graded quad|tri h edge for the graded ones, --tall h air for the tall)
 DefineConstant[ h = {0.2, Name "Parameters/h"} ];
 DefineConstant[ quads = {1, Name "Parameters/quads"} ];
 DefineConstant[ edge = {0, Name "Parameters/edge"} ];
+DefineConstant[ air = {1.2, Name "Parameters/air"} ];
 W = 5; H = 5; b = 1;   // half-width, depth, footing half-width (m)
-t = 0.4; A = 1.2;      // footing height, air height (m)
+t = 0.4; A = air;      // footing height, air height (m)
 
 Point(1) = {0, 0, 0, h};
 Point(2) = {W, 0, 0, h};

@@ -31,6 +31,8 @@ OUT = os.path.join(common.ROOT, "results", "contact")
 CASES = os.path.join(common.ROOT, "cases")
 TRI = "mesh.file=" + os.path.join(common.ROOT, "meshes", "footing-body-graded-tri-0.2-0.025.msh")
 UNIFORM = "mesh.file=" + os.path.join(common.ROOT, "meshes", "footing-body-quad-0.2.msh")
+# the same with 4 m of air: the mesh following the footing moves its air down
+TALL = "mesh.file=" + os.path.join(common.ROOT, "meshes", "footing-body-tall-quad-0.2-4.msh")
 
 SPECS = [
     ("footing-smooth-quad", "footing-rigid-smooth.toml", []),
@@ -100,8 +102,8 @@ def main():
 
 def penetration(out_dir):
     """The rough rigid footing (adhesion c) pushed down to a settlement of
-    B = 2 m in large deformation, on the regular 0.2 m quads with 9
-    particles a cell and the mesh following the footing: its reaction
+    B = 2 m in large deformation, on the regular 0.2 m quads (4 m of air)
+    with 9 particles a cell and the mesh following the footing: its reaction
     curve, and the particles at four settlements coloured by their
     displacement (the heave)."""
     import matplotlib
@@ -111,7 +113,7 @@ def penetration(out_dir):
     import numpy as np
     out = os.path.join(out_dir, "penetration-rough")
     r = common.run("penetration-rough", out_dir, os.path.join(CASES, "footing-rigid-rough.toml"),
-                   [UNIFORM, "solver.mode=large", "displacement.increment=0.01", "displacement.max=2.0",
+                   [TALL, "solver.mode=large", "displacement.increment=0.01", "displacement.max=2.0",
                     # 4 particles a cell swing twice as far as 9 as they cross cells
                     "particles.per_cell=9", "bodies.0.moving_mesh=true",
                     # past 1.5 m a step's force error stalls near 2%

@@ -4,7 +4,7 @@
 
 use mpm::case::Case;
 use mpm::material::Elastic;
-use mpm::solver::{Explicit, Solver};
+use mpm::solver::{Explicit, SolveError, Solver};
 mod common;
 
 /// An elastic block (1 m x 0.3 m) resting on a longer held rigid floor
@@ -519,6 +519,24 @@ fn a_moving_mesh_keeps_every_particle_where_it_was_and_the_footing_on_its_row() 
     }
     // the squeezed rows moved under the soil: most particles changed cells
     assert!(changed > n / 2, "{changed}");
+}
+
+#[test]
+fn the_air_moving_down_with_the_footing_past_the_soil_is_an_error_that_says_where() {
+    let (mut s, _): (Solver<Elastic, 4>, _) = common::solver(&driven_footing(true));
+    // the mesh's top (6.2 m) comes down with the footing past the soil's
+    // surface (5 m): nothing is stretched, so that soil leaves the mesh
+    for p in &mut s.bodies.list[0].x {
+        p[1] -= 1.3;
+    }
+    let top = |s: &Solver<Elastic, 4>| s.mesh.nodes.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
+    match s.follow_body().unwrap_err() {
+        SolveError::LeftMesh { x, .. } => {
+            assert!((top(&s) - 4.9).abs() < 1e-12, "{}", top(&s));
+            assert!(x[1] > 4.9 && x[1] < 5.0, "{x:?}");
+        }
+        e => panic!("{e}"),
+    }
 }
 
 /// The footing's secant stiffness, kPa/m, at each displacement step.

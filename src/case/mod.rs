@@ -106,8 +106,8 @@ pub struct BodyEntry {
     #[serde(default)]
     pub adhesion: f64,
     /// The mesh follows the body (driven along y, large deformation): the
-    /// rows across it move with it, those below squeeze, those above
-    /// stretch, so its faces stay on grid lines.
+    /// rows from its bottom up move with it, those below squeeze, so its
+    /// faces stay on grid lines.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub moving_mesh: bool,
 }

@@ -1,10 +1,13 @@
 //! A moving mesh (Beuth 2012; the "moving mesh" of Anura3D) under a rigid
-//! body driven along y. The nodes across the body's height move with it,
-//! those below compress towards the mesh's bottom, those above stretch from
-//! its top, each zone by a map affine in y. The body's faces so stay where
-//! they were on the grid: contact acts at its true bottom, not at the next
-//! row of nodes its lowest particles have crossed into, and the soil just
-//! under it moves with its cells instead of crossing them.
+//! body driven along y. The nodes from the body's bottom up move with it,
+//! the mesh's top too; those below compress towards the mesh's bottom, by a
+//! map affine in y. The body's faces so stay where they were on the grid:
+//! contact acts at its true bottom, not at the next row of nodes its lowest
+//! particles have crossed into, and the soil just under it moves with its
+//! cells instead of crossing them. Nothing above is stretched: the soil
+//! heaving beside the body keeps cells of the size it was meshed with, and
+//! the air above must outlast the penetration (soil that reaches the top
+//! leaves the mesh, which is an error).
 
 use crate::mesh::{Mesh, MeshError};
 
@@ -15,12 +18,10 @@ pub struct MovingMesh {
     pub body: usize,
     /// Every node where the mesh was read.
     reference: Vec<[f64; 2]>,
-    /// The mesh's bottom and top (fixed), and the body's lowest and highest
-    /// node (the band that moves with it).
+    /// The mesh's bottom (fixed) and the body's lowest node (from which up
+    /// the mesh moves with it).
     bottom: f64,
     lo: f64,
-    hi: f64,
-    top: f64,
     /// The body's offset the nodes were last placed for, m.
     placed: f64,
     /// Where the body's first particle started, in y.
@@ -48,22 +49,20 @@ pub enum MovingMeshError {
 }
 
 impl MovingMesh {
-    /// The zones for body `body`, whose cells span `lo..hi` in y and whose
-    /// first particle starts at `start`; None when that band does not lie
-    /// strictly inside the mesh (nothing to compress or stretch).
-    pub fn new(mesh: &Mesh, body: usize, (lo, hi): (f64, f64), start: f64) -> Option<Self> {
-        let (mut bottom, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
-        for p in &mesh.nodes {
-            bottom = bottom.min(p[1]);
-            top = top.max(p[1]);
-        }
-        (bottom < lo && lo < hi && hi < top).then(|| MovingMesh {
+    /// The zones for body `body`, whose cells start at `lo` in y and whose
+    /// first particle starts at `start`; None when its cells reach the
+    /// mesh's bottom (nothing to compress).
+    pub fn new(mesh: &Mesh, body: usize, lo: f64, start: f64) -> Option<Self> {
+        let bottom = mesh
+            .nodes
+            .iter()
+            .map(|p| p[1])
+            .fold(f64::INFINITY, f64::min);
+        (bottom < lo).then(|| MovingMesh {
             body,
             reference: mesh.nodes.clone(),
             bottom,
             lo,
-            hi,
-            top,
             placed: 0.0,
             start,
         })
@@ -73,12 +72,15 @@ impl MovingMesh {
     /// started.
     pub fn map(&self, y: f64, dy: f64) -> f64 {
         if y <= self.lo {
-            self.bottom + (y - self.bottom) * (self.lo + dy - self.bottom) / (self.lo - self.bottom)
-        } else if y >= self.hi {
-            self.top - (self.top - y) * (self.top - self.hi - dy) / (self.top - self.hi)
+            self.bottom + (y - self.bottom) * self.share(dy)
         } else {
             y + dy
         }
+    }
+
+    /// The compressed zone's height over its first, the body at `dy`.
+    fn share(&self, dy: f64) -> f64 {
+        (self.lo + dy - self.bottom) / (self.lo - self.bottom)
     }
 
     /// The body's offset from where it started, its first particle now at `y`.
@@ -92,9 +94,7 @@ impl MovingMesh {
         if dy == self.placed {
             return Ok(false);
         }
-        let below = (self.lo + dy - self.bottom) / (self.lo - self.bottom);
-        let above = (self.top - self.hi - dy) / (self.top - self.hi);
-        let share = below.min(above);
+        let share = self.share(dy);
         if share < MIN_SQUEEZE {
             return Err(MovingMeshError::Squeezed {
                 body: name.into(),
@@ -135,25 +135,24 @@ mod tests {
     }
 
     #[test]
-    fn the_band_moves_with_the_body_and_the_zones_either_side_stay_affine() {
-        // 2 x 5 quads of 1 m, the band from y = 3 to 4
+    fn the_mesh_from_the_body_up_moves_with_it_and_below_stays_affine() {
+        // 2 x 5 quads of 1 m, the body's cells from y = 3
         let mut mesh = column();
-        let mut mm = MovingMesh::new(&mesh, 0, (3.0, 4.0), 3.5).unwrap();
+        let mut mm = MovingMesh::new(&mesh, 0, 3.0, 3.5).unwrap();
         let area: f64 = mesh.areas.iter().sum();
         assert!(mm.place(&mut mesh, -0.6, "footing").unwrap());
         assert!(!mm.place(&mut mesh, -0.6, "footing").unwrap());
         for (p, r) in mesh.nodes.iter().zip(&mm.reference) {
             let want = match r[1] {
                 y if y <= 3.0 => y * 2.4 / 3.0,
-                y if y >= 4.0 => 5.0 - (5.0 - y) * 1.6,
                 y => y - 0.6,
             };
             assert!((p[1] - want).abs() < 1e-14, "{r:?} went to {p:?}");
             assert_eq!(p[0], r[0]);
         }
-        // the cells tile the same rectangle: the areas still sum to it
+        // the cells tile the rectangle shortened by 0.6 m
         let now: f64 = mesh.areas.iter().sum();
-        assert!((now - area).abs() < 1e-12 * area);
+        assert!((now - area * 4.4 / 5.0).abs() < 1e-12 * area);
         let min = mesh.heights.iter().copied().fold(f64::INFINITY, f64::min);
         assert!((min - 0.8).abs() < 1e-14, "{min}");
         // back where it started
@@ -164,10 +163,10 @@ mod tests {
     #[test]
     fn squeezing_the_zone_below_past_its_limit_is_an_error() {
         let mut mesh = column();
-        let mut mm = MovingMesh::new(&mesh, 0, (3.0, 4.0), 3.5).unwrap();
+        let mut mm = MovingMesh::new(&mesh, 0, 3.0, 3.5).unwrap();
         let e = mm.place(&mut mesh, -2.4, "footing").unwrap_err();
         assert!(e.to_string().contains("squeezed to 80%"), "{e}");
-        // a band touching the mesh's edge has nothing to compress
-        assert!(MovingMesh::new(&mesh, 0, (0.0, 1.0), 0.5).is_none());
+        // a body on the mesh's bottom has nothing to compress
+        assert!(MovingMesh::new(&mesh, 0, 0.0, 0.5).is_none());
     }
 }

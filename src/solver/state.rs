@@ -235,17 +235,16 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             if self.formulation.mode != super::Mode::Large {
                 return bad("a moving mesh is for large deformation (solver.mode = \"large\")");
             }
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            let mut lo = f64::INFINITY;
             for &c in &b.cell {
                 let c = c as usize;
                 for &n in &self.mesh.cells[c][..self.mesh.kinds[c].nodes()] {
                     lo = lo.min(self.mesh.nodes[n as usize][1]);
-                    hi = hi.max(self.mesh.nodes[n as usize][1]);
                 }
             }
-            let Some(m) = moving_mesh::MovingMesh::new(&self.mesh, k, (lo, hi), b.x[0][1]) else {
+            let Some(m) = moving_mesh::MovingMesh::new(&self.mesh, k, lo, b.x[0][1]) else {
                 return bad(
-                    "its cells reach the mesh's bottom or top: a moving mesh needs cells below and above it to squeeze and stretch",
+                    "its cells reach the mesh's bottom: a moving mesh needs cells below it to squeeze",
                 );
             };
             found = Some(m);
