@@ -12,6 +12,7 @@
     python3 scripts/contact.py --only wall     # the walls alone
     python3 scripts/contact.py --band wall-active:87.3:88.2   # exit 1 outside
     python3 scripts/contact.py --penetration   # the rough footing to a settlement of B
+    python3 scripts/contact.py --penetration --per-cell 16   # its particle density
 
 Prints a table and writes results/contact/contact.{csv,md} and a plot of
 the footing curves. The incline and the elastic footing are tests
@@ -19,6 +20,7 @@ the footing curves. The incline and the elastic footing are tests
 """
 import argparse
 import csv
+import json
 import os
 import sys
 
@@ -51,12 +53,14 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--penetration", action="store_true",
                     help="push the rough footing (0.2 m quads, 9 particles a cell, the mesh following it) down 2 m = B in 10 mm steps, and draw the heave")
+    ap.add_argument("--per-cell", type=int, default=9, help="the penetration's particles a cell (a square number)")
+    ap.add_argument("--draw", action="store_true", help="the penetration: draw and tabulate the run in --out, not run it")
     ap.add_argument("--band", action="append", default=[], help="run:lo:hi, the value's band (exit 1 outside)")
     ap.add_argument("--out", default=OUT)
     a = ap.parse_args()
     common.build()
     if a.penetration:
-        return penetration(a.out)
+        return penetration(a.out, a.per_cell, a.draw)
     specs = [(n, a.out, os.path.join(CASES, c), s) for n, c, s in SPECS if not a.only or any(n.startswith(o) for o in a.only)]
     results = common.run_all(a.jobs, specs)
     rows = []
@@ -100,40 +104,54 @@ def main():
     sys.exit(1 if bad else 0)
 
 
-def penetration(out_dir):
+def penetration(out_dir, per_cell=9, draw=False):
     """The rough rigid footing (adhesion c) pushed down to a settlement of
     B = 2 m in large deformation, on the regular 0.2 m quads (4 m of air)
-    with 9 particles a cell and the mesh following the footing: its reaction
-    curve, and the particles at four settlements coloured by their
+    with 9 particles a cell (or `per_cell`) and the mesh following the
+    footing: its reaction curve against pi + 2 + gamma d / c, by stretch of
+    settlement, and the particles at four settlements coloured by their
     displacement (the heave)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import meshio
     import numpy as np
-    out = os.path.join(out_dir, "penetration-rough")
-    r = common.run("penetration-rough", out_dir, os.path.join(CASES, "footing-rigid-rough.toml"),
+    tag = "" if per_cell == 9 else f"-ppc{per_cell}"
+    out = os.path.join(out_dir, "penetration-rough" + tag)
+    def drawn(*_, **__):
+        s = json.load(open(os.path.join(out, "summary.json")))
+        return dict(s, wall=s["wall_seconds"])
+    run = drawn if draw else common.run
+    r = run("penetration-rough" + tag, out_dir, os.path.join(CASES, "footing-rigid-rough.toml"),
                    [TALL, "solver.mode=large", "displacement.increment=0.01", "displacement.max=2.0",
                     # 4 particles a cell swing twice as far as 9 as they cross cells
-                    "particles.per_cell=9", "bodies.0.moving_mesh=true",
+                    f"particles.per_cell={per_cell}", "bodies.0.moving_mesh=true",
                     # past 1.5 m a step's force error stalls near 2%
                     "solver.force_tolerance=0.02", "solver.max_steps_per_load_step=100000",
                     "output.every=50"], threads=0)
     s, q = common.curve(out)
     print(f"penetration: {len(s)} steps to {s[-1] if s else 0:.2f} m in {r['wall']:.0f} s; "
           f"plateau q_u/c = {r.get('qu_over_c')}; stopped: {r.get('stop', {}).get('reason')}")
-    # past 0.3 m, against pi + 2 + gamma d / c (the trench stays open)
+    # against pi + 2 + gamma d / c (the trench stays open), by stretch
     import tomllib
     with open(os.path.join(CASES, "footing-rigid-rough.toml"), "rb") as f:
         soil = tomllib.load(f)["materials"][0]
     gamma_c = soil["density"] * 9.81 / soil["cohesion"]
-    deep = [(d, v) for d, v in zip(s, q) if d > 0.3]
-    if deep:
-        vals = [v for _, v in deep]
-        print(f"past 0.3 m: q/c mean {sum(vals) / len(vals):.3f}, from {min(vals):.3f} to {max(vals):.3f}; "
-              f"pi + 2 + gamma d / c from {common.PI2 + gamma_c * deep[0][0]:.3f} to {common.PI2 + gamma_c * deep[-1][0]:.3f}")
+    print("| settlement | mean q/c | / (pi+2+gamma d/c) | lowest | highest |")
+    print("|---|---|---|---|---|")
+    for lo, hi in ((0, 0.3), (0.3, 1.0), (1.0, 1.5), (1.5, 2.0)):
+        band = [(v, v / (common.PI2 + gamma_c * d)) for d, v in zip(s, q) if lo < d <= hi + 1e-9]
+        if band:
+            mean = sum(v for v, _ in band) / len(band)
+            ratios = [x for _, x in band]
+            print(f"| {lo}-{hi} m | {mean:.3f} | {sum(ratios) / len(ratios):.3f} | {min(ratios):.3f} | {max(ratios):.3f} |")
+    # every particle density run into out_dir, 9 a cell first
+    runs = sorted((n for n in os.listdir(out_dir) if n.startswith("penetration-rough")), key=lambda n: (n != "penetration-rough", n))
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
-    ax.plot([0] + s, [0] + q, lw=1.5, label="rigid rough footing, 0.2 m quads, 9 particles a cell, moving mesh")
+    for n in runs:
+        d, v = common.curve(os.path.join(out_dir, n))
+        ppc = n.split("-ppc")[1] if "-ppc" in n else "9"
+        ax.plot([0] + d, [0] + v, lw=1.2, label=f"rigid rough footing, 0.2 m quads, {ppc} particles a cell, moving mesh")
     ax.axhline(common.PI2, color="k", ls="--", lw=1, label="π + 2")
     ax.plot([0] + s, [common.PI2 + gamma_c * d for d in [0] + s], color="k", ls=":", lw=1,
             label="π + 2 + γd/c (the trench open)")
@@ -159,7 +177,7 @@ def penetration(out_dir):
         ax.set_ylim(2.5, 6.4)
         ax.set_aspect("equal")
     fig.colorbar(sc, ax=axes[0].tolist(), label="|u| (m)", shrink=0.8)
-    fig.savefig(os.path.join(out_dir, "heave.png"))
+    fig.savefig(os.path.join(out_dir, f"heave{tag}.png"))
     plt.close(fig)
 
 

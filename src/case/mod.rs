@@ -399,17 +399,40 @@ impl Case {
     /// Parse a case from text; `file` names it in messages and resolves a
     /// relative mesh path. `overrides` are `key.path=value` pairs.
     pub fn parse(file: &Path, text: &str, overrides: &[String]) -> Result<Case, InputError> {
-        let (case, text) = if overrides.is_empty() {
+        if overrides.is_empty() {
             let case: Case =
                 toml::from_str(text).map_err(|e| validate::toml_error(file, text, &e, None))?;
-            (case, text.to_string())
-        } else {
-            let merged = overrides::apply(file, text, overrides)?;
-            let case: Case = toml::from_str(&merged)
-                .map_err(|e| validate::toml_error(file, &merged, &e, Some(&overrides.join(" "))))?;
-            (case, merged)
+            case.validate(file, text)?;
+            return Ok(case);
+        }
+        let merged = overrides::apply(file, text, overrides)?;
+        // the overrides named once: not again when one set the key at fault
+        let after = overrides.join(" ");
+        let note = |place: Option<String>| {
+            let set_here = |p: &str| {
+                let key = |o: &String| overrides::dotted(o.split('=').next().unwrap_or(""));
+                // `line 24: materials[0].nu`: the key path
+                let at = p.rsplit(": ").next().unwrap_or(p);
+                let at = at.split(' ').next().unwrap_or("");
+                overrides.iter().any(|o| at.ends_with(&key(o)))
+            };
+            Some(match place {
+                Some(p) if set_here(&p) => format!("{p} (from --set)"),
+                Some(p) => format!("{p} (after --set {after})"),
+                None => format!("after --set {after}"),
+            })
         };
-        case.validate(file, &text)?;
+        let case: Case = toml::from_str(&merged).map_err(|e| {
+            // its lines are the merged text's: put it on the file's
+            let mut e = validate::toml_error(file, &merged, &e, None);
+            e.place = note(e.place.map(|p| validate::relined(text, &p)));
+            e
+        })?;
+        // the lines of the file the user wrote
+        case.validate(file, text).map_err(|mut e| {
+            e.place = note(e.place.take());
+            e
+        })?;
         Ok(case)
     }
 
@@ -517,5 +540,33 @@ mod tests {
             .to_string();
         assert!(e.contains("courant"), "{e}");
         assert!(!e.contains('\n'));
+    }
+
+    #[test]
+    fn an_override_that_makes_a_case_bad_is_named_with_the_line_of_the_file() {
+        // the key's line in the file as written, not in the merged case
+        let set = |o: &str| Case::default_case(&[o.into()]).unwrap_err().to_string();
+        let e = set("materials.0.nu=0.5");
+        assert!(
+            e.contains("line 24: materials[0].nu (from --set): nu = 0.5"),
+            "{e}"
+        );
+        // a key the file does not hold: its table's line
+        let e = set("materials.0.tension_cutoff=-1.0");
+        assert!(
+            e.contains("line 20: materials[0].tension_cutoff (from --set)"),
+            "{e}"
+        );
+        // a key at fault because of another's override: that one named
+        let e = Case::default_case(&["materials.0.model=\"elastic\"".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 26: materials[0].cohesion"), "{e}");
+        // a schema error of the merged case: the key's line in the file
+        let e = set("solver.evs=\"yes\"");
+        assert!(
+            e.contains("line 54: solver.evs (from --set): invalid type"),
+            "{e}"
+        );
     }
 }

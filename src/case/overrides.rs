@@ -15,6 +15,22 @@ pub fn apply(file: &Path, text: &str, overrides: &[String]) -> Result<String, In
         .map_err(|e| InputError::new(file, format!("cannot write the case back: {e}")))
 }
 
+/// `materials.0.nu` as validation names it: `materials[0].nu`.
+pub fn dotted(key: &str) -> String {
+    let mut s = String::new();
+    for k in key.split('.').map(str::trim) {
+        if k.chars().all(|c| c.is_ascii_digit()) && !k.is_empty() {
+            s.push_str(&format!("[{k}]"));
+        } else {
+            if !s.is_empty() {
+                s.push('.');
+            }
+            s.push_str(k);
+        }
+    }
+    s
+}
+
 /// Set `a.b.c = value` in a table; the value is TOML (`true`, `4`, `"x"`), or
 /// a bare string. A number indexes an array: `materials.0.E`.
 fn apply_override(table: &mut toml::Table, o: &str) -> Result<(), String> {

@@ -68,6 +68,31 @@ fn in_item(item: &toml_edit::Item, path: &[At], best: Span) -> Span {
     }
 }
 
+/// A place found in another text (the case merged with its overrides) put
+/// on the line of `text`, the file as written: the key's line there if it
+/// names one it holds (or its table's), else the key alone.
+pub fn relined(text: &str, place: &str) -> String {
+    let rest = match place.strip_prefix("line ").and_then(|r| r.split_once(": ")) {
+        Some((n, rest)) if n.chars().all(|c| c.is_ascii_digit()) => rest,
+        _ => place,
+    };
+    // `materials[0].cohesion (after ...)`: the key path before any note
+    let key = rest.split(' ').next().unwrap_or("");
+    let mut path = Vec::new();
+    for part in key.split('.') {
+        let (name, index) = match part.split_once('[') {
+            Some((n, i)) => (n, i.trim_end_matches(']').parse::<usize>().ok()),
+            None => (part, None),
+        };
+        path.push(At::Key(name));
+        path.extend(index.map(At::Index));
+    }
+    match line_of(text, &path) {
+        Some(l) if !key.is_empty() => format!("line {l}: {rest}"),
+        _ => rest.to_string(),
+    }
+}
+
 /// An error at `path`: `file: line N: path: what`.
 pub fn at(file: &Path, text: &str, path: &[At], what: impl Into<String>) -> InputError {
     let place = match line_of(text, path) {
