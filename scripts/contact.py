@@ -163,6 +163,15 @@ def penetration(out_dir, per_cell=9, draw=False):
     fig.savefig(os.path.join(out_dir, "penetration.png"))
     plt.close(fig)
     frames = sorted(f for f in os.listdir(out) if f.startswith("particles_") and f.endswith(".vtu"))
+    # the gap under the base: from the footing's lowest particles to the
+    # soil's highest under them, in 0.1 m strips to x = 0.8 m
+    for f in frames[1:]:
+        x = meshio.read(os.path.join(out, f)).points
+        base = meshio.read(os.path.join(out, f.replace("particles_", "bodies_"))).points[:, 1].min()
+        gaps = [base - x[(x[:, 0] >= a) & (x[:, 0] < a + 0.1) & (x[:, 1] < base), 1].max()
+                for a in np.arange(0.0, 0.8, 0.1)]
+        print(f"{f}: the footing's lowest particles at {base:.3f} m; the gap under them "
+              f"{np.mean(gaps):.3f} m on average, {np.max(gaps):.3f} at most")
     picks = frames[1:][:: max(1, len(frames[1:]) // 4)][:4]
     fig, axes = plt.subplots(1, len(picks), figsize=(4 * len(picks), 4.2), dpi=110, squeeze=False)
     for ax, f in zip(axes[0], picks):
