@@ -118,17 +118,19 @@ def penetration(out_dir, per_cell=9, draw=False):
     import numpy as np
     tag = "" if per_cell == 9 else f"-ppc{per_cell}"
     out = os.path.join(out_dir, "penetration-rough" + tag)
+
     def drawn(*_, **__):
         s = json.load(open(os.path.join(out, "summary.json")))
         return dict(s, wall=s["wall_seconds"])
+
     run = drawn if draw else common.run
     r = run("penetration-rough" + tag, out_dir, os.path.join(CASES, "footing-rigid-rough.toml"),
-                   [TALL, "solver.mode=large", "displacement.increment=0.01", "displacement.max=2.0",
-                    # 4 particles a cell swing twice as far as 9 as they cross cells
-                    f"particles.per_cell={per_cell}", "bodies.0.moving_mesh=true",
-                    # past 1.5 m a step's force error stalls near 2%
-                    "solver.force_tolerance=0.02", "solver.max_steps_per_load_step=100000",
-                    "output.every=50"], threads=0)
+            [TALL, "solver.mode=large", "displacement.increment=0.01", "displacement.max=2.0",
+             # 4 particles a cell swing twice as far as 9 as they cross cells
+             f"particles.per_cell={per_cell}", "bodies.0.moving_mesh=true",
+             # past 1.5 m a step's force error stalls near 2%
+             "solver.force_tolerance=0.02", "solver.max_steps_per_load_step=100000",
+             "output.every=50"], threads=0)
     s, q = common.curve(out)
     print(f"penetration: {len(s)} steps to {s[-1] if s else 0:.2f} m in {r['wall']:.0f} s; "
           f"plateau q_u/c = {r.get('qu_over_c')}; stopped: {r.get('stop', {}).get('reason')}")
