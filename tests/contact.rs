@@ -193,6 +193,12 @@ fn bad_bodies_are_errors_naming_the_group_and_what_is_wrong() {
         ),
         (
             "soil",
+            format!("{BACK}separation = true"),
+            "",
+            &["bodies[0].separation", "\"back\"", "never separates"],
+        ),
+        (
+            "soil",
             format!("{BACK}contact = \"frictionless\"\n[[bodies]]\ngroup = \"back\"\ntype = \"rigid\"\ndensity = 1.0"),
             "",
             &["bodies[1].group", "given twice"],
@@ -456,6 +462,41 @@ fn a_rerun_into_the_same_folder_leaves_no_frames_of_the_earlier_run() {
     assert!(out.join("grid_0001.vtu").exists() && out.join("notes.txt").exists());
 }
 
+/// The frictionless footing's reaction on elastic soil (small strain)
+/// after it is driven 10 mm along `direction`, its interface separating
+/// or bonded.
+fn reaction_driven(direction: f64, separation: bool) -> f64 {
+    let case = footing_on_elastic_soil(
+        &format!("velocity = [0.0, {direction}]\nseparation = {separation}"),
+        "[displacement]\nincrement = 0.005\nmax = 0.01",
+    );
+    let file = std::path::Path::new("bonded.toml");
+    let name = format!("bonded-{direction}-{separation}");
+    let (summary, _) = common::run_quietly(&case, file, &name);
+    summary.bodies[0].force.expect("a rigid body's force")[1]
+}
+
+#[test]
+fn a_bonded_interface_pulls_the_soil_up_as_hard_as_it_pushed_it_down() {
+    // linear elastic soil at rest under its weight: pulling up is pushing
+    // down reversed, once the normal is bonded
+    let down = reaction_driven(-1.0, false);
+    let up = reaction_driven(1.0, false);
+    assert!(down > 5e4, "{down}");
+    assert!((up / -down - 1.0).abs() < 1e-3, "up {up}, down {down}");
+    // where the soil may leave, pulled up it lets go
+    let free = reaction_driven(1.0, true);
+    assert!(free.abs() < 1e-9 * down, "{free}");
+    // pushed down, both hold the same: the soil that overshot the footing
+    // in the transient comes back across its gap (held off where it turned
+    // back, without the gap kept, it was 0.55% stiffer)
+    let pushed = reaction_driven(-1.0, true);
+    assert!(
+        (pushed / down - 1.0).abs() < 1e-5,
+        "{pushed} against {down}"
+    );
+}
+
 /// The footing on elastic soil driven down in large deformation, the mesh
 /// following it or not.
 fn driven_footing(moving: bool) -> Case {
@@ -558,14 +599,16 @@ fn secant_stiffness(moving: bool) -> Vec<f64> {
 fn with_the_mesh_following_it_the_footing_crosses_a_row_without_a_jump() {
     // the footing's lowest particles are 5 cm above its bottom: at 5 cm on a
     // fixed mesh they cross into the row below, and contact moves down a row
+    // the stiffness drifts as the footing goes down: a jump is a change of
+    // that drift, the second difference
     let jump = |k: &[f64]| {
-        k.windows(2)
-            .map(|w| (w[1] / w[0] - 1.0).abs())
+        k.windows(3)
+            .map(|w| ((w[2] - 2.0 * w[1] + w[0]) / w[1]).abs())
             .fold(0.0, f64::max)
     };
     let (moving, fixed) = (secant_stiffness(true), secant_stiffness(false));
     assert_eq!((moving.len(), fixed.len()), (7, 7));
-    // measured: 1.4% with the mesh following, 4.0% without
-    assert!(jump(&moving) < 0.02, "{moving:?}");
-    assert!(jump(&fixed) > 0.03, "{fixed:?}");
+    // measured: 0.017% with the mesh following, 2.3% without
+    assert!(jump(&moving) < 1e-3, "{moving:?} {fixed:?}");
+    assert!(jump(&fixed) > 1e-2, "{moving:?} {fixed:?}");
 }

@@ -105,6 +105,11 @@ pub struct BodyEntry {
     /// Adhesion's alpha: the interface carries alpha c in shear.
     #[serde(default)]
     pub adhesion: f64,
+    /// Whether the material may leave the body (default: yes, but for
+    /// `tied`). `false` bonds the normal, an undrained clay's suction
+    /// under a rough footing, and leaves the shear to `contact`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub separation: Option<bool>,
     /// The mesh follows the body (driven along y, large deformation): the
     /// rows from its bottom up move with it, those below squeeze, so its
     /// faces stay on grid lines.

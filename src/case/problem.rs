@@ -409,6 +409,7 @@ fn rigid_bodies(
             mass: p.mass,
             cell: p.cell,
             moving_mesh: b.moving_mesh,
+            separation: b.separation.unwrap_or(true),
         });
     }
     Ok(out)

@@ -404,6 +404,14 @@ impl Case {
                     format!("body {g:?}: adhesion is for contact = \"adhesion\" only"),
                 );
             }
+            if b.contact == ContactKind::Tied && b.separation == Some(true) {
+                return bad(
+                    &path("separation"),
+                    format!(
+                        "body {g:?}: a tied interface never separates: give contact = \"frictionless\", \"coulomb\" or \"adhesion\""
+                    ),
+                );
+            }
             if b.contact == ContactKind::Adhesion && self.cohesion().is_none() {
                 return bad(
                     &path("contact"),

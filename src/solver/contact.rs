@@ -5,6 +5,9 @@
 //! points out of the body and is as long as the body's boundary at node i.
 //! At a node both the soil and a body touch, the soil's velocity is
 //! corrected against the body's where they approach, by the interface's law.
+//! Where the soil may separate, each node keeps the gap it opened, and the
+//! soil comes back across it freely: a velocity check alone would hold it
+//! off wherever it turned back, and every bounce would widen the gap.
 //!
 //! The body moves as one (translation only): held, driven along a direction
 //! by the displacement steps, pushed by the load steps' force, or free under
@@ -13,8 +16,9 @@
 use super::locate;
 use crate::mesh::Mesh;
 
-/// The law across an interface. Every one but `Tied` lets the soil
-/// separate from the body: no tension crosses it.
+/// The law across an interface in shear. Every one but `Tied` lets the
+/// soil separate from the body, unless the body says otherwise
+/// ([`BodySpec::separation`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Interface {
     /// One velocity: the soil moves with the body, in every direction.
@@ -67,6 +71,9 @@ pub struct BodySpec {
     pub cell: Vec<u32>,
     /// The mesh follows it (a body driven along y): see [`super::moving_mesh`].
     pub moving_mesh: bool,
+    /// The soil may leave it: no tension crosses. Without, the normal is
+    /// bonded (an undrained clay's suction) and only the shear law acts.
+    pub separation: bool,
 }
 
 /// A rigid body in the solve.
@@ -80,6 +87,7 @@ pub struct RigidBody {
     pub mass: Vec<f64>,
     pub cell: Vec<u32>,
     pub moving_mesh: bool,
+    pub separation: bool,
     pub total_mass: f64,
     /// Its extent across its direction of motion (across y for a free or
     /// held body), m: a driven body's reaction over it is a pressure.
@@ -101,9 +109,13 @@ pub struct RigidBody {
     normal: Vec<[f64; 2]>,
     /// Per mesh node: the first pass found it sticking.
     stuck: Vec<bool>,
+    /// Per mesh node: how far the soil has moved off the body along the
+    /// normal since they last touched there, m.
+    gap: Vec<f64>,
     present: Vec<bool>,
-    /// The nodes where `present` is set.
+    /// The nodes where `present` is set, and were before the last scatter.
     nodes: Vec<u32>,
+    was: Vec<u32>,
 }
 
 impl RigidBody {
@@ -132,14 +144,17 @@ impl RigidBody {
             mass: spec.mass,
             cell: spec.cell,
             moving_mesh: spec.moving_mesh,
+            separation: spec.separation,
             velocity: [0.0; 2],
             displacement: [0.0; 2],
             force: [0.0; 2],
             grad: vec![[0.0; 2]; n],
             normal: vec![[0.0; 2]; n],
             stuck: vec![false; n],
+            gap: vec![0.0; n],
             present: vec![false; n],
             nodes: Vec::with_capacity(n),
+            was: Vec::with_capacity(n),
         }
     }
 
@@ -150,6 +165,7 @@ impl RigidBody {
             self.grad[n as usize] = [0.0; 2];
             self.stuck[n as usize] = false;
         }
+        std::mem::swap(&mut self.nodes, &mut self.was);
         self.nodes.clear();
         for i in 0..self.x.len() {
             let Some((c, xi)) = locate::find_cell(mesh, self.cell[i], self.x[i]) else {
@@ -168,6 +184,24 @@ impl RigidBody {
                 self.grad[n][1] += self.volume[i] * g[a][1];
             }
         }
+        // a node the body has left holds no gap when it comes back
+        for &n in &self.was {
+            if !self.present[n as usize] {
+                self.gap[n as usize] = 0.0;
+            }
+        }
+    }
+
+    /// The unit contact normal at node `n` (into the body), the fixed
+    /// directions `free` taken out: a fixed direction is a symmetry plane,
+    /// across which the mirrored bodies' gradients cancel. None where
+    /// nothing is left.
+    fn unit_normal(&self, n: usize, free: [f64; 2]) -> Option<[f64; 2]> {
+        let g = self.grad[n];
+        let length = g[0].hypot(g[1]);
+        let (gx, gy) = (self.normal[n][0] * free[0], self.normal[n][1] * free[1]);
+        let norm = gx.hypot(gy);
+        (norm > 1e-12 * length).then(|| [gx / norm, gy / norm])
     }
 
     /// The soil's velocity change at a node of soil mass `m`, trial
@@ -196,40 +230,44 @@ impl RigidBody {
         if first {
             self.stuck[n] = false;
         }
-        // into the body; a fixed direction is a symmetry plane, across which
-        // the mirrored bodies' gradients cancel
-        let g = self.grad[n];
-        let length = g[0].hypot(g[1]);
-        let (gx, gy) = (self.normal[n][0] * free[0], self.normal[n][1] * free[1]);
-        let norm = gx.hypot(gy);
-        if !(norm > 1e-12 * length) {
-            return None;
-        }
-        let normal = [gx / norm, gy / norm];
+        let length = self.grad[n][0].hypot(self.grad[n][1]);
+        let normal = self.unit_normal(n, free)?;
         let vn = rel[0] * normal[0] + rel[1] * normal[1];
         let tangential = [rel[0] - vn * normal[0], rel[1] - vn * normal[1]];
         let vt = tangential[0].hypot(tangential[1]);
+        // where it may separate, the soil first closes its gap freely
+        let closing = if self.separation {
+            vn - self.gap[n] / dt
+        } else {
+            vn
+        };
+        let touches = closing > 0.0 || !self.separation;
         // the share of the tangential velocity taken out
         let stick = if first {
-            if vn <= 0.0 {
-                return None; // separating: free
+            if !touches {
+                return None;
             }
             let limit = match self.interface {
                 Interface::Tied => f64::INFINITY,
                 Interface::Frictionless => 0.0,
-                Interface::Coulomb { mu } => mu * vn,
+                // pulled on a bonded interface, it carries no friction
+                Interface::Coulomb { mu } => mu * closing.max(0.0),
                 Interface::Adhesion { shear } => shear * length * dt / m,
             };
             self.stuck[n] = vt <= limit;
             if vt > 0.0 { (limit / vt).min(1.0) } else { 0.0 }
         } else if self.stuck[n] {
             1.0
-        } else if vn > 0.0 {
+        } else if touches {
             0.0
         } else {
             return None;
         };
-        let vn = vn.max(0.0);
+        let vn = if self.separation {
+            closing.max(0.0)
+        } else {
+            vn
+        };
         Some([
             (-vn * normal[0] - stick * tangential[0]) * free[0],
             (-vn * normal[1] - stick * tangential[1]) * free[1],
@@ -419,6 +457,9 @@ impl Bodies {
                         u[n][d] += dt * dv[d];
                     }
                 }
+                if b.separation && soil.mass[n] > 0.0 {
+                    b.open_gap(n, velocity[n], soil.free[n], dt);
+                }
             }
         }
     }
@@ -480,6 +521,16 @@ impl Bodies {
 }
 
 impl RigidBody {
+    /// The gap at node `n` after the soil moved at `v` over the step.
+    fn open_gap(&mut self, n: usize, v: [f64; 2], free: [f64; 2], dt: f64) {
+        let Some(normal) = self.unit_normal(n, free) else {
+            return;
+        };
+        let rel = [v[0] - self.velocity[0], v[1] - self.velocity[1]];
+        let vn = rel[0] * normal[0] + rel[1] * normal[1];
+        self.gap[n] = (self.gap[n] - vn * dt).max(0.0);
+    }
+
     fn move_by(&mut self, dt: f64, large: bool) {
         let d = [dt * self.velocity[0], dt * self.velocity[1]];
         self.displacement[0] += d[0];
