@@ -105,7 +105,7 @@ def main():
 
 
 def penetration(out_dir, per_cell=9, draw=False):
-    """The rough rigid footing (adhesion c) pushed down to a settlement of
+    """The rough rigid footing (adhesion c, bonded) pushed down to a settlement of
     B = 2 m in large deformation, on the regular 0.2 m quads (4 m of air)
     with 9 particles a cell (or `per_cell`) and the mesh following the
     footing: its reaction curve against pi + 2 + gamma d / c, by stretch of
@@ -128,6 +128,9 @@ def penetration(out_dir, per_cell=9, draw=False):
             [TALL, "solver.mode=large", "displacement.increment=0.01", "displacement.max=2.0",
              # 4 particles a cell swing twice as far as 9 as they cross cells
              f"particles.per_cell={per_cell}", "bodies.0.moving_mesh=true",
+             # undrained: suction holds the soil to the base (separating, the
+             # soil left behind by each step's overshoot stopped it at 1.44 m)
+             "bodies.0.separation=false",
              # past 1.5 m a step's force error stalls near 2%
              "solver.force_tolerance=0.02", "solver.max_steps_per_load_step=100000",
              "output.every=50"], threads=0)
@@ -153,7 +156,7 @@ def penetration(out_dir, per_cell=9, draw=False):
     for n in runs:
         d, v = common.curve(os.path.join(out_dir, n))
         ppc = n.split("-ppc")[1] if "-ppc" in n else "9"
-        ax.plot([0] + d, [0] + v, lw=1.2, label=f"rigid rough footing, 0.2 m quads, {ppc} particles a cell, moving mesh")
+        ax.plot([0] + d, [0] + v, lw=1.2, label=f"rigid rough footing (bonded), 0.2 m quads, {ppc} particles a cell, moving mesh")
     ax.axhline(common.PI2, color="k", ls="--", lw=1, label="π + 2")
     ax.plot([0] + s, [common.PI2 + gamma_c * d for d in [0] + s], color="k", ls=":", lw=1,
             label="π + 2 + γd/c (the trench open)")

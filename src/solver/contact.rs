@@ -6,8 +6,12 @@
 //! At a node both the soil and a body touch, the soil's velocity is
 //! corrected against the body's where they approach, by the interface's law.
 //! Where the soil may separate, each node keeps the gap it opened, and the
-//! soil comes back across it freely: a velocity check alone would hold it
-//! off wherever it turned back, and every bounce would widen the gap.
+//! soil comes back across it freely: a velocity check alone holds it off
+//! wherever it turned back, and every bounce widens the gap. In large
+//! deformation the soil flows past the nodes and a node's gap goes stale:
+//! uncapped, a footing pushed unresisted into soil across stale gaps, and
+//! the penetration's reaction fell to a fifth at times. It is capped at a
+//! quarter of the node's boundary length (a quarter cell).
 //!
 //! The body moves as one (translation only): held, driven along a direction
 //! by the displacement steps, pushed by the load steps' force, or free under
@@ -521,14 +525,16 @@ impl Bodies {
 }
 
 impl RigidBody {
-    /// The gap at node `n` after the soil moved at `v` over the step.
+    /// The gap at node `n` after the soil moved at `v` over the step, up
+    /// to a quarter of the node's boundary length.
     fn open_gap(&mut self, n: usize, v: [f64; 2], free: [f64; 2], dt: f64) {
         let Some(normal) = self.unit_normal(n, free) else {
             return;
         };
         let rel = [v[0] - self.velocity[0], v[1] - self.velocity[1]];
         let vn = rel[0] * normal[0] + rel[1] * normal[1];
-        self.gap[n] = (self.gap[n] - vn * dt).max(0.0);
+        let cap = 0.25 * self.grad[n][0].hypot(self.grad[n][1]);
+        self.gap[n] = (self.gap[n] - vn * dt).clamp(0.0, cap);
     }
 
     fn move_by(&mut self, dt: f64, large: bool) {
