@@ -6,14 +6,17 @@
 // the rigid footing's stress is singular (quads then Gmsh's, unstructured).
 // air: the height of the mesh above the soil (taller for a penetration
 // with the mesh following the footing, whose air moves down with it).
+// t: the footing's height (thicker for a penetration deeper than it, so
+// that the soil beside it cannot flow over its top).
 // Regenerate the .msh files with: python3 scripts/make_meshes.py --body ...
-// (--graded quad|tri h edge for the graded ones, --tall h air for the tall)
+// (--graded quad|tri h edge for the graded ones, --tall h air [t] for the tall)
 DefineConstant[ h = {0.2, Name "Parameters/h"} ];
 DefineConstant[ quads = {1, Name "Parameters/quads"} ];
 DefineConstant[ edge = {0, Name "Parameters/edge"} ];
 DefineConstant[ air = {1.2, Name "Parameters/air"} ];
+DefineConstant[ t = {0.4, Name "Parameters/t"} ];
 W = 5; H = 5; b = 1;   // half-width, depth, footing half-width (m)
-t = 0.4; A = air;      // footing height, air height (m)
+A = air;               // t: footing height, A: air height (m)
 
 Point(1) = {0, 0, 0, h};
 Point(2) = {W, 0, 0, h};

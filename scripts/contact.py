@@ -33,8 +33,10 @@ OUT = os.path.join(common.ROOT, "results", "contact")
 CASES = os.path.join(common.ROOT, "cases")
 TRI = "mesh.file=" + os.path.join(common.ROOT, "meshes", "footing-body-graded-tri-0.2-0.025.msh")
 UNIFORM = "mesh.file=" + os.path.join(common.ROOT, "meshes", "footing-body-quad-0.2.msh")
-# the same with 4 m of air: the mesh following the footing moves its air down
-TALL = "mesh.file=" + os.path.join(common.ROOT, "meshes", "footing-body-tall-quad-0.2-4.msh")
+# the same with 4 m of air (the mesh following the footing moves its air
+# down) and the footing 2.4 m thick: on the 0.4 m one the soil beside it
+# flowed over its top past 1 m
+TALL = "mesh.file=" + os.path.join(common.ROOT, "meshes", "footing-body-tall-quad-0.2-4-t2.4.msh")
 
 SPECS = [
     ("footing-smooth-quad", "footing-rigid-smooth.toml", []),
@@ -106,7 +108,7 @@ def main():
 
 def penetration(out_dir, per_cell=9, draw=False):
     """The rough rigid footing (adhesion c, bonded) pushed down to a settlement of
-    B = 2 m in large deformation, on the regular 0.2 m quads (4 m of air)
+    B = 2 m in large deformation, 2.4 m thick, on the regular 0.2 m quads (4 m of air)
     with 9 particles a cell (or `per_cell`) and the mesh following the
     footing: its reaction curve against pi + 2 + gamma d / c, by stretch of
     settlement, and the particles at four settlements coloured by their
@@ -156,7 +158,7 @@ def penetration(out_dir, per_cell=9, draw=False):
     for n in runs:
         d, v = common.curve(os.path.join(out_dir, n))
         ppc = n.split("-ppc")[1] if "-ppc" in n else "9"
-        ax.plot([0] + d, [0] + v, lw=1.2, label=f"rigid rough footing (bonded), 0.2 m quads, {ppc} particles a cell, moving mesh")
+        ax.plot([0] + d, [0] + v, lw=1.2, label=f"rigid rough footing (bonded, 2.4 m thick), 0.2 m quads, {ppc} particles a cell, moving mesh")
     ax.axhline(common.PI2, color="k", ls="--", lw=1, label="π + 2")
     ax.plot([0] + s, [common.PI2 + gamma_c * d for d in [0] + s], color="k", ls=":", lw=1,
             label="π + 2 + γd/c (the trench open)")
@@ -175,8 +177,12 @@ def penetration(out_dir, per_cell=9, draw=False):
         base = meshio.read(os.path.join(out, f.replace("particles_", "bodies_"))).points[:, 1].min()
         gaps = [base - x[(x[:, 0] >= a) & (x[:, 0] < a + 0.1) & (x[:, 1] < base), 1].max()
                 for a in np.arange(0.0, 0.8, 0.1)]
+        top = meshio.read(os.path.join(out, f.replace("particles_", "bodies_"))).points[:, 1].max()
+        side = x[(x[:, 0] > 1.0) & (x[:, 0] < 1.1), 1].max() - base
+        over = int(((x[:, 0] < 1.0) & (x[:, 1] > top)).sum())
         print(f"{f}: the footing's lowest particles at {base:.3f} m; the gap under them "
-              f"{np.mean(gaps):.3f} m on average, {np.max(gaps):.3f} at most")
+              f"{np.mean(gaps):.3f} m on average, {np.max(gaps):.3f} at most; the soil along its side "
+              f"{side:.2f} m up; {over} soil particles over its top")
     picks = frames[1:][:: max(1, len(frames[1:]) // 4)][:4]
     fig, axes = plt.subplots(1, len(picks), figsize=(4 * len(picks), 4.2), dpi=110, squeeze=False)
     for ax, f in zip(axes[0], picks):
@@ -188,7 +194,7 @@ def penetration(out_dir, per_cell=9, draw=False):
         settle = -b.point_data["displacement"][0, 1]
         ax.set_title(f"settlement {settle:.2f} m", fontsize=9)
         ax.set_xlim(0, 3)
-        ax.set_ylim(2.5, 6.4)
+        ax.set_ylim(2.5, 7.6)
         ax.set_aspect("equal")
     fig.colorbar(sc, ax=axes[0].tolist(), label="|u| (m)", shrink=0.8)
     fig.savefig(os.path.join(out_dir, f"heave{tag}.png"))

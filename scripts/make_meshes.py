@@ -10,8 +10,9 @@ Each mesh is meshes/footing-<quad|tri>.geo at cell size h, written as
 and triangles) and wall.geo (quads) as <out>/<geo>-<kind>-<h>.msh;
 --graded KIND H E meshes footing-body.geo in quads or triangles at h = H,
 graded to cells of E at the footing's edge, as
-<out>/footing-body-graded-<kind>-<H>-<E>.msh; --tall H A meshes it in quads
-at h = H with A m of air above the soil, as <out>/footing-body-tall-quad-<H>-<A>.msh.
+<out>/footing-body-graded-<kind>-<H>-<E>.msh; --tall H A [T] meshes it in
+quads at h = H with A m of air above the soil (and a footing T m thick, not
+0.4), as <out>/footing-body-tall-quad-<H>-<A>[-t<T>].msh.
 """
 import argparse
 import os
@@ -23,12 +24,13 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 MESHES = os.path.join(HERE, "..", "meshes")
 
 
-def make(kind, h, out, version="4.1", binary=False, geo=None, edge=None, air=None):
+def make(kind, h, out, version="4.1", binary=False, geo=None, edge=None, air=None, thickness=None):
     """Mesh footing-<kind>.geo at cell size h and write it; returns the path.
     With `geo` (footing-body, wall), that source with quads = 1 or 0, written
     as <geo>-<kind>-<h>.msh; with `edge`, graded to that size at the
     footing's edge, as <geo>-graded-<kind>-<h>-<edge>.msh; with `air`, that
-    height of air above the soil, as <geo>-tall-<kind>-<h>-<air>.msh."""
+    height of air above the soil, as <geo>-tall-<kind>-<h>-<air>.msh, and
+    with `thickness` too, a footing that thick, as ...-<air>-t<thickness>.msh."""
     args = ["gmsh", "-setnumber", "h", repr(float(h))]
     if geo:
         args += ["-setnumber", "quads", "1" if kind == "quad" else "0"]
@@ -36,6 +38,8 @@ def make(kind, h, out, version="4.1", binary=False, geo=None, edge=None, air=Non
         args += ["-setnumber", "edge", repr(float(edge))]
     if air:
         args += ["-setnumber", "air", repr(float(air))]
+    if thickness:
+        args += ["-setnumber", "t", repr(float(thickness))]
     gmsh.initialize(args, readConfigFiles=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
@@ -50,7 +54,8 @@ def make(kind, h, out, version="4.1", binary=False, geo=None, edge=None, air=Non
         if edge:
             path = os.path.join(out, f"{geo}-graded-{kind}-{h:g}-{edge:g}.msh")
         if air:
-            path = os.path.join(out, f"{geo}-tall-{kind}-{h:g}-{air:g}.msh")
+            tail = f"-t{thickness:g}" if thickness else ""
+            path = os.path.join(out, f"{geo}-tall-{kind}-{h:g}-{air:g}{tail}.msh")
         gmsh.write(path)
         return path
     finally:
@@ -65,8 +70,9 @@ def main():
                     help="cell sizes of footing-body.geo, in quads and in triangles")
     ap.add_argument("--graded", nargs=3, action="append", default=None, metavar=("KIND", "H", "EDGE"),
                     help="footing-body.geo in KIND (quad, tri) at cell size H, graded to EDGE at the footing's edge")
-    ap.add_argument("--tall", nargs=2, action="append", default=None, metavar=("H", "AIR"),
-                    help="footing-body.geo in quads at cell size H with AIR m of air above the soil")
+    ap.add_argument("--tall", nargs="+", action="append", default=None, metavar="H AIR [T]",
+                    help="footing-body.geo in quads at cell size H with AIR m of air above the soil "
+                         "(and a footing T m thick)")
     ap.add_argument("--wall", type=float, nargs="*", default=None, help="cell sizes of wall.geo, in quads")
     ap.add_argument("--format", default="4.1", choices=["4.1", "2.2"])
     ap.add_argument("--binary", action="store_true")
@@ -75,7 +81,7 @@ def main():
     if all(v is None for v in (a.quad, a.tri, a.body, a.wall, a.graded, a.tall)):
         a.quad, a.tri, a.body, a.wall = [1.0, 0.5, 0.2], [0.5], [0.2], [0.2]
         a.graded = [["quad", "0.2", "0.05"], ["tri", "0.2", "0.025"]]
-        a.tall = [["0.2", "4"]]
+        a.tall = [["0.2", "4"], ["0.2", "4", "2.4"]]
     os.makedirs(a.out, exist_ok=True)
     for kind, sizes in (("quad", a.quad or []), ("tri", a.tri or [])):
         for h in sizes:
@@ -85,8 +91,11 @@ def main():
             print(make(kind, h, a.out, a.format, a.binary, geo="footing-body"), file=sys.stderr)
     for kind, h, edge in a.graded or []:
         print(make(kind, float(h), a.out, a.format, a.binary, geo="footing-body", edge=float(edge)), file=sys.stderr)
-    for h, air in a.tall or []:
-        print(make("quad", float(h), a.out, a.format, a.binary, geo="footing-body", air=float(air)), file=sys.stderr)
+    for tall in a.tall or []:
+        if len(tall) not in (2, 3):
+            ap.error(f"--tall takes H AIR [T], not {' '.join(tall)}")
+        h, air, t = float(tall[0]), float(tall[1]), float(tall[2]) if len(tall) == 3 else None
+        print(make("quad", h, a.out, a.format, a.binary, geo="footing-body", air=air, thickness=t), file=sys.stderr)
     for h in a.wall or []:
         print(make("quad", h, a.out, a.format, a.binary, geo="wall"), file=sys.stderr)
 
