@@ -345,6 +345,28 @@ fn a_free_rigid_footing_rests_on_the_soil_with_its_weight() {
 }
 
 #[test]
+fn a_free_or_loaded_rigid_body_is_warned_that_it_does_not_turn() {
+    let warned = |motion: &str, rest: &str| {
+        let case = footing_on_elastic_soil(motion, rest);
+        let setup = mpm::case::problem::setup(&case, std::path::Path::new("turn.toml")).unwrap();
+        let p = &setup.problem;
+        mpm::case::problem::warnings(&case, &p.mesh, &p.materials)
+            .iter()
+            .any(|w| w.contains("\"footing\"") && w.contains("translate only"))
+    };
+    assert!(warned("", ""));
+    assert!(warned(
+        "force = [0.0, -1.0]",
+        "[load]\nincrement = 50e3\nmax = 100e3"
+    ));
+    // a driven body's motion is prescribed, turning included
+    assert!(!warned(
+        "velocity = [0.0, -1.0]",
+        "[displacement]\nincrement = 0.01\nmax = 0.02"
+    ));
+}
+
+#[test]
 fn a_rigid_footing_under_a_prescribed_force_carries_it_and_its_weight() {
     let case = footing_on_elastic_soil(
         "force = [0.0, -1.0]",

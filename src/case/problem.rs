@@ -441,6 +441,14 @@ pub fn warnings(case: &Case, mesh: &Mesh, materials: &[AnyModel]) -> Vec<String>
             w.push("large deformation with no empty cells above the material: heaving particles will leave the mesh; add an air layer (mesh.block.air, or empty cells in Gmsh)".into());
         }
     }
+    for b in &case.bodies {
+        if b.kind == super::BodyKind::Rigid && b.velocity.is_none() {
+            w.push(format!(
+                "body {:?} is a free or loaded rigid body, and rigid bodies translate only: it does not turn, whatever the moment of the soil's push (right on a symmetry plane through it, wrong under an eccentric load)",
+                b.group
+            ));
+        }
+    }
     if case.solver.adaptive_damping
         && case.solver.damping != super::SolverOptions::default().damping
     {
