@@ -174,10 +174,10 @@ def penetration(out_dir, per_cell=9, draw=False):
     # soil's highest under them, in 0.1 m strips to x = 0.8 m
     for f in frames[1:]:
         x = meshio.read(os.path.join(out, f)).points
-        base = meshio.read(os.path.join(out, f.replace("particles_", "bodies_"))).points[:, 1].min()
+        body = meshio.read(os.path.join(out, f.replace("particles_", "bodies_"))).points[:, 1]
+        base, top = body.min(), body.max()
         gaps = [base - x[(x[:, 0] >= a) & (x[:, 0] < a + 0.1) & (x[:, 1] < base), 1].max()
                 for a in np.arange(0.0, 0.8, 0.1)]
-        top = meshio.read(os.path.join(out, f.replace("particles_", "bodies_"))).points[:, 1].max()
         side = x[(x[:, 0] > 1.0) & (x[:, 0] < 1.1), 1].max() - base
         over = int(((x[:, 0] < 1.0) & (x[:, 1] > top)).sum())
         print(f"{f}: the footing's lowest particles at {base:.3f} m; the gap under them "

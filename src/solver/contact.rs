@@ -239,12 +239,8 @@ impl RigidBody {
         let vn = rel[0] * normal[0] + rel[1] * normal[1];
         let tangential = [rel[0] - vn * normal[0], rel[1] - vn * normal[1]];
         let vt = tangential[0].hypot(tangential[1]);
-        // where it may separate, the soil first closes its gap freely
-        let closing = if self.separation {
-            vn - self.gap[n] / dt
-        } else {
-            vn
-        };
+        // the soil first closes its gap freely (a bonded node has none)
+        let closing = vn - self.gap[n] / dt;
         let touches = closing > 0.0 || !self.separation;
         // the share of the tangential velocity taken out
         let stick = if first {
@@ -270,7 +266,7 @@ impl RigidBody {
         let vn = if self.separation {
             closing.max(0.0)
         } else {
-            vn
+            closing
         };
         Some([
             (-vn * normal[0] - stick * tangential[0]) * free[0],
