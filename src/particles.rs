@@ -74,6 +74,34 @@ impl Particles {
         self.id.push(self.id.len() as u32);
     }
 
+    /// Become a copy of `other`, reusing the arrays' storage (a load step's
+    /// snapshot, taken every step, allocates nothing once warm).
+    pub fn copy_from(&mut self, other: &Particles) {
+        // destructured, so that a new field cannot be forgotten here
+        let Particles {
+            x,
+            volume,
+            mass,
+            cell,
+            xi,
+            material,
+            velocity,
+            stress,
+            strain,
+            id,
+        } = other;
+        self.x.clone_from(x);
+        self.volume.clone_from(volume);
+        self.mass.clone_from(mass);
+        self.cell.clone_from(cell);
+        self.xi.clone_from(xi);
+        self.material.clone_from(material);
+        self.velocity.clone_from(velocity);
+        self.stress.clone_from(stress);
+        self.strain.clone_from(strain);
+        self.id.clone_from(id);
+    }
+
     /// Index of each seed index in the arrays, if the order is not the seed
     /// order.
     pub fn seed_order(&self) -> Option<Vec<u32>> {

@@ -5,14 +5,14 @@
 use crate::case::problem::{Relaxation, Setup, setup, warnings};
 use crate::case::{Case, Scheme};
 use crate::error::InputError;
-use crate::footing;
 use crate::material::{Material, MaterialJob, with_materials};
 use crate::mesh::CellKind;
 use crate::output::folder::{Frames, RunFolder};
 use crate::output::progress::Progress;
-use crate::output::summary::Summary;
+use crate::output::summary::{AfterRunAway, Summary};
 use crate::output::vtk::write_atomic;
-use crate::solver::loading::{self, Control, Observer, StepRecord, View};
+use crate::solver::limit::{self, Reading};
+use crate::solver::loading::{self, Control, Driven, Observer, StepRecord, View};
 use crate::solver::{Driver, Newton, NewtonSettings, Solver};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -122,21 +122,23 @@ impl MaterialJob for Job<'_> {
 }
 
 /// The run's observer: the output folder, the interrupt flag, and the
-/// footing benchmark's stop after the collapse.
+/// stop after the collapse.
 struct Watch<'a> {
     folder: &'a mut RunFolder,
     steps_after_collapse: Option<usize>,
-    tangent_factor: f64,
+    driven: Driven,
+    reading: Reading,
 }
 
 impl Observer for Watch<'_> {
     fn load_step(&mut self, view: &View, records: &[StepRecord]) -> std::io::Result<Control> {
         self.folder
             .record(view, records.last().expect("this step's record"))?;
-        Ok(footing::stop_after_collapse(
+        Ok(limit::stop_after_collapse(
             records,
             self.steps_after_collapse,
-            self.tangent_factor,
+            self.driven,
+            self.reading,
         ))
     }
 
@@ -201,7 +203,8 @@ impl Job<'_> {
         let mut watch = Watch {
             folder: &mut folder,
             steps_after_collapse: case.stop.steps_after_collapse,
-            tangent_factor: case.ultimate.tangent_factor,
+            driven: loading.driven,
+            reading: case.ultimate.reading(),
         };
         let Loaded {
             records,
@@ -220,7 +223,12 @@ impl Job<'_> {
             }
         }
         .map_err(output_error(&opts.out))?;
-        let ultimate = footing::ultimate(&records, case.ultimate.tangent_factor);
+        let ultimate = limit::ultimate(
+            &records,
+            Some(&stop),
+            loading.driven,
+            case.ultimate.reading(),
+        );
         let thrust = case
             .reference
             .zip(soil)
@@ -240,7 +248,11 @@ impl Job<'_> {
         let over_c = |q: Option<f64>| q.zip(cohesion).map(|(q, c)| q / c);
         // a wall's reaction is a thrust, not a bearing pressure
         let footing = case.reference.is_none_or(|r| r.qu_over_c().is_some());
-        let qu_over_c = over_c(ultimate.tangent).filter(|_| footing);
+        let qu_over_c = over_c(ultimate.limit).filter(|_| footing);
+        let kpa = |q: Option<f64>| q.map(|q| q / 1e3);
+        let bracket = |f: &dyn Fn(f64) -> Option<f64>| {
+            ultimate.bracket.map(|b| b.map(|q| q.and_then(f)))
+        };
         let compute = (wall - folder.write_seconds).max(1e-9);
         let steps = solver.steps;
         let summary = Summary {
@@ -263,9 +275,19 @@ impl Job<'_> {
             qu_error: qu_over_c
                 .zip(case.reference)
                 .and_then(|(r, reference)| Some(r / reference.qu_over_c()? - 1.0)),
-            qu_tangent_kpa: ultimate.tangent.map(|q| q / 1e3),
-            qu_convergence_kpa: ultimate.convergence.map(|q| q / 1e3),
-            qu_convergence_over_c: over_c(ultimate.convergence),
+            qu_kpa: kpa(ultimate.limit),
+            qu_bracket: bracket(&|q| cohesion.filter(|_| footing).map(|c| q / c)),
+            qu_bracket_kpa: bracket(&|q| Some(q / 1e3)),
+            qu_definition: ultimate.definition,
+            qu_settlement_m: ultimate.limit_settlement,
+            qu_tangent_kpa: kpa(ultimate.tangent),
+            qu_tangent_over_c: over_c(ultimate.tangent).filter(|_| footing),
+            qu_tangent_settlement_m: ultimate.tangent_settlement,
+            after_run_away: ultimate.after_run_away.map(|[q, s]| AfterRunAway {
+                pressure_kpa: q / 1e3,
+                over_c: over_c(Some(q)),
+                settlement_m: s,
+            }),
             settlement_m: records.last().map_or(0.0, |r| r.settlement),
             monitor_particle: solver.particles.id[solver.monitor] as usize,
             load_steps: records.iter().filter(|r| r.load_step > 0).count(),
@@ -284,7 +306,6 @@ impl Job<'_> {
             threads: rayon::current_num_threads(),
             warnings,
             tangent_factor: case.ultimate.tangent_factor,
-            qu_settlement_m: ultimate.tangent_settlement,
             bodies,
             wall: thrust,
             control: if case.displacement.is_some() {

@@ -130,6 +130,7 @@ fn newton_iterations_allocate_nothing_once_the_pattern_is_built() {
                         from,
                         to,
                         reference: false,
+                        runaway: None,
                     },
                     &|| false,
                 )

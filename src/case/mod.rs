@@ -338,13 +338,35 @@ pub struct UltimateOptions {
     /// Solve the first load step to 1e-4 of its increment, whatever the
     /// tolerance: the slope it gives is the reference.
     pub tight_reference: bool,
+    /// A load step that settles by more than this many times the elastic
+    /// settlement under its whole pressure has run away.
+    pub runaway_factor: f64,
+    /// A step that fails or runs away is bisected until it is no wider
+    /// than this share of its pressure: the limit load's bracket.
+    pub bracket: f64,
 }
 
 impl Default for UltimateOptions {
     fn default() -> Self {
         UltimateOptions {
-            tangent_factor: crate::footing::TANGENT_FACTOR,
+            tangent_factor: crate::solver::limit::TANGENT_FACTOR,
             tight_reference: true,
+            runaway_factor: crate::solver::limit::RUNAWAY_FACTOR,
+            bracket: DEFAULT_BRACKET,
+        }
+    }
+}
+
+/// The limit load is bracketed to 0.1% of it by default: finer than the
+/// discretisation error of any mesh a footing is run on.
+pub const DEFAULT_BRACKET: f64 = 1e-3;
+
+impl UltimateOptions {
+    /// How the curve is read.
+    pub fn reading(&self) -> crate::solver::limit::Reading {
+        crate::solver::limit::Reading {
+            tangent_factor: self.tangent_factor,
+            runaway_factor: self.runaway_factor,
         }
     }
 }

@@ -28,7 +28,9 @@ pub struct Relaxation {
     pub criterion: Criterion,
 }
 
-/// A step converging in this many Newton iterations lets the next double.
+/// After a cut, a step converging in this many Newton iterations or fewer
+/// lets the next double: Newton's quadratic rate takes a well-predicted
+/// step in 3 to 5 (an explicit step always lets the next double).
 const GROW_BELOW: usize = 5;
 
 /// A case, ready to solve.
@@ -78,6 +80,7 @@ impl Relaxation {
             max_steps: self.max_steps,
             criterion: self.criterion,
             reaction_per_settlement: 0.0,
+            saved: Default::default(),
         }
     }
 }
@@ -301,10 +304,12 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             max_pressure: steps.1,
             max_settlement: case.stop.max_settlement,
             tight_reference: case.ultimate.tight_reference,
-            cutting: (s.scheme == Scheme::Implicit).then_some(Cutting {
+            cutting: Some(Cutting {
                 min_fraction: s.min_step_fraction,
                 grow_below: GROW_BELOW,
+                bracket: case.ultimate.bracket,
             }),
+            runaway_factor: case.ultimate.runaway_factor,
         },
     })
 }

@@ -26,13 +26,29 @@ pub struct Summary {
     pub cohesion: Option<f64>,
     /// The closed form the case names.
     pub reference: Option<Reference>,
-    /// q_u (tangent) / c: the headline figure.
+    /// The ultimate load over c, the headline figure: the limit load under
+    /// load control, the plateau under displacement control
+    /// ([`crate::solver::limit`]); for a footing only.
     pub qu_over_c: Option<f64>,
     /// Relative error of `qu_over_c` against the reference.
     pub qu_error: Option<f64>,
+    pub qu_kpa: Option<f64>,
+    /// Where the limit lies, over c: from q_u to the lowest pressure past
+    /// the collapse (null where the run did not go past it).
+    pub qu_bracket: Option<[Option<f64>; 2]>,
+    pub qu_bracket_kpa: Option<[Option<f64>; 2]>,
+    /// What ended the stable curve: "no_equilibrium", "run_away",
+    /// "settlement_limit" or "plateau".
+    pub qu_definition: Option<crate::solver::limit::Definition>,
+    /// The settlement at q_u, m.
+    pub qu_settlement_m: Option<f64>,
+    /// The benchmark's tangent criterion, beside it.
     pub qu_tangent_kpa: Option<f64>,
-    pub qu_convergence_kpa: Option<f64>,
-    pub qu_convergence_over_c: Option<f64>,
+    pub qu_tangent_over_c: Option<f64>,
+    pub qu_tangent_settlement_m: Option<f64>,
+    /// After a run-away, the highest pressure carried again, and where.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub after_run_away: Option<AfterRunAway>,
     pub settlement_m: f64,
     /// Index of the monitored particle in the particle frames.
     pub monitor_particle: usize,
@@ -52,8 +68,6 @@ pub struct Summary {
     pub warnings: Vec<String>,
     /// q_u (tangent) is where ds/dq passes this many times the first slope.
     pub tangent_factor: f64,
-    /// The settlement at which q_u (tangent) is reached, m.
-    pub qu_settlement_m: Option<f64>,
     /// "load" (pressure steps) or "displacement" (settlement steps).
     pub control: String,
     /// Each body's force and displacement at the end.
@@ -64,48 +78,78 @@ pub struct Summary {
     pub wall: Option<crate::wall::Thrust>,
 }
 
+/// The load carried after a run-away (the soil stiffening again in large
+/// deformation): not the limit, but what the run went on to.
+#[derive(Clone, Debug, Serialize)]
+pub struct AfterRunAway {
+    pub pressure_kpa: f64,
+    pub over_c: Option<f64>,
+    pub settlement_m: f64,
+}
+
 impl Summary {
     /// The lines printed at the end of a run.
     pub fn text(&self) -> String {
         let mut s = String::new();
         let q =
             |kpa: Option<f64>| describe_load(kpa.map(|q| q * 1e3), self.cohesion, self.reference);
-        let at = self
-            .qu_settlement_m
-            .map_or(String::new(), |s| format!(", at a settlement of {s:.4} m"));
-        let (first, second, settled) = if self.control == "displacement" {
-            (
-                format!(
-                    "ultimate load q_u (plateau, dq/ds < 1/{} of the first step's)",
-                    self.tangent_factor
-                ),
-                "reaction at the last converged step".to_string(),
-                "settlement of the footing",
-            )
-        } else {
-            (
-                format!(
-                    "ultimate load q_u (tangent, ds/dq > {}x initial)",
-                    self.tangent_factor
-                ),
-                "ultimate load q_u (last converged step)".to_string(),
-                "settlement at the monitored point",
-            )
+        let at = |m: Option<f64>| m.map_or(String::new(), |s| format!(", at a settlement of {s:.4} m"));
+        let displacement = self.control == "displacement";
+        let definition = self
+            .qu_definition
+            .map_or("not reached", |d| d.describe());
+        let bracket = match self.qu_bracket_kpa {
+            Some([Some(_), Some(hi)]) => match self.cohesion {
+                Some(c) => format!(", bracket to q/c = {:.4}", hi * 1e3 / c),
+                None => format!(", bracket to {hi:.2} kPa"),
+            },
+            _ => String::new(),
         };
-        let w = first.len();
-        s.push_str(&format!("{first}: {}{at}\n", q(self.qu_tangent_kpa)));
-        let pad = w.saturating_sub(second.len()) + 1;
+        let first = format!("ultimate load q_u ({definition})");
+        let second = format!("tangent q_u (ds/dq > {}x initial)", self.tangent_factor);
+        let w = if displacement {
+            first.len()
+        } else {
+            first.len().max(second.len())
+        };
         s.push_str(&format!(
-            "{second}:{:pad$}{}\n",
+            "{first}:{:pad$}{}{bracket}{}\n",
             "",
-            q(self.qu_convergence_kpa)
+            q(self.qu_kpa),
+            at(self.qu_settlement_m),
+            pad = w - first.len() + 1
         ));
+        if !displacement {
+            s.push_str(&format!(
+                "{second}:{:pad$}{}{}\n",
+                "",
+                q(self.qu_tangent_kpa),
+                at(self.qu_tangent_settlement_m),
+                pad = w - second.len() + 1
+            ));
+        }
+        if let Some(a) = &self.after_run_away {
+            s.push_str(&format!(
+                "after the run-away the soil carried {} again, at a settlement of {:.4} m (not the limit: the footing had sunk in)\n",
+                q(Some(a.pressure_kpa)),
+                a.settlement_m
+            ));
+        }
+        let settled = if displacement {
+            "settlement of the footing"
+        } else {
+            "settlement at the monitored point"
+        };
         s.push_str(&format!("{settled}: {:.4} m\n", self.settlement_m));
         let stop = match &self.stop {
             StopReason::MaxLoad => "the maximum load was reached".to_string(),
             StopReason::NotConverged { pressure } => format!(
                 "the load step at {:.1} kPa did not converge",
                 pressure / 1e3
+            ),
+            StopReason::SettlementNotConverged { settlement } => format!(
+                "the settlement step to {:.2} mm did not converge",
+                settlement * 1e3
             ),
             StopReason::Settlement { limit } => format!("the settlement passed {limit} m"),
             StopReason::GravityNotConverged => "the self-weight stage did not converge".into(),

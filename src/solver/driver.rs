@@ -13,8 +13,15 @@ pub enum Stage {
     Gravity,
     /// The surface pressure raised from `from` to `to`, Pa. The first load
     /// step is the `reference` of the load-settlement slope, and is solved
-    /// tightly whatever the run's tolerance.
-    Load { from: f64, to: f64, reference: bool },
+    /// tightly whatever the run's tolerance. Past a settlement increment of
+    /// `runaway`, m, the step has run away and will be cut: a driver may
+    /// give up on it there.
+    Load {
+        from: f64,
+        to: f64,
+        reference: bool,
+        runaway: Option<f64>,
+    },
     /// The prescribed nodes pushed down from settlement `from` to `to`, m.
     Settlement { from: f64, to: f64, reference: bool },
 }
@@ -23,9 +30,14 @@ pub enum Stage {
 pub const REFERENCE_TOLERANCE: f64 = 1e-4;
 
 /// How a stage ended.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Equilibrium {
     pub converged: bool,
+    /// Converged, but the grid moved by more than half a cell: too large a
+    /// step to follow the particles through (large deformation).
+    pub too_large: bool,
+    /// Given up past the stage's run-away settlement.
+    pub ran_away: bool,
     /// Time steps or iterations taken.
     pub iterations: usize,
     pub force_error: f64,
@@ -48,6 +60,13 @@ pub trait Driver<M: Material, const NODES: usize> {
         s.reset_stage();
     }
 
+    /// Keep the driver's own state at a load step's start, beside the
+    /// solver's [`super::snapshot::Snapshot`].
+    fn save(&mut self) {}
+
+    /// Back to what [`Driver::save`] kept, after the solver's restore.
+    fn restore(&mut self, _s: &Solver<M, NODES>) {}
+
     /// The nodal velocities, for output, where the driver has them.
     fn node_velocity(&self) -> Option<&[[f64; 2]]> {
         None
@@ -56,12 +75,6 @@ pub trait Driver<M: Material, const NODES: usize> {
     /// The time step, where there is one.
     fn time_step(&self) -> Option<f64> {
         None
-    }
-
-    /// Whether a stage that did not converge left the solver as it was
-    /// before it, so that it can be tried again in smaller steps.
-    fn restores(&self) -> bool {
-        false
     }
 
     /// The relative residual after each iteration of the last stage, where
@@ -102,6 +115,22 @@ pub struct DynamicRelaxation {
     /// Displacement control: the reaction force per metre of settlement of
     /// the first, reference step (N/m per m), the scale of an increment's force.
     pub reaction_per_settlement: f64,
+    /// What the integrator carries from step to step, kept at a load
+    /// step's start.
+    pub saved: Carried,
+}
+
+/// The explicit integrator's state that outlasts a time step: the damping
+/// it measured, the last internal force its Rayleigh quotient differences,
+/// the time step (a moving mesh changes it), the nodal velocities (output)
+/// and the work done.
+#[derive(Clone, Debug, Default)]
+pub struct Carried {
+    damping: Option<super::explicit::Damping>,
+    f_int_prev: Vec<[f64; 2]>,
+    velocity: Vec<[f64; 2]>,
+    dt: f64,
+    w_ext: f64,
 }
 
 impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
@@ -159,6 +188,11 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
             Stage::Gravity => f64::NAN,
         };
         let settling = matches!(stage, Stage::Settlement { .. });
+        let runaway = match stage {
+            Stage::Load { runaway, .. } => runaway,
+            _ => None,
+        };
+        let s_start = s.settlement();
         let w_start = e.w_ext;
         let (mut fe, mut ee) = (f64::INFINITY, f64::INFINITY);
         for k in 1..=max_steps {
@@ -198,7 +232,17 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
                 iterations: k,
                 force_error: fe,
                 energy_error: ee,
+                ..Default::default()
             };
+            // the settlement ran past what the step may take: it will be cut
+            if let Some(limit) = runaway
+                && s.settlement() - s_start > limit
+            {
+                return Ok(Equilibrium {
+                    ran_away: true,
+                    ..done(false)
+                });
+            }
             // a settlement increment enters over the ramp: equilibrium
             // counts once it is all on
             if fe < ftol && ee < etol && !(settling && e.ramp_steps > 0) {
@@ -222,12 +266,37 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
             iterations: max_steps,
             force_error: fe,
             energy_error: ee,
+            ..Default::default()
         })
     }
 
     fn reset_stage(&mut self, s: &mut Solver<M, NODES>) {
         s.reset_stage();
         self.explicit.w_ext = 0.0;
+    }
+
+    fn save(&mut self) {
+        let (e, c) = (&self.explicit, &mut self.saved);
+        c.damping = Some(e.damping);
+        c.f_int_prev.clone_from(&e.f_int_prev);
+        c.velocity.clone_from(&e.velocity);
+        c.dt = e.dt;
+        c.w_ext = e.w_ext;
+    }
+
+    fn restore(&mut self, s: &Solver<M, NODES>) {
+        let (e, c) = (&mut self.explicit, &self.saved);
+        if let Some(d) = c.damping {
+            e.damping = d;
+        }
+        e.f_int_prev.copy_from_slice(&c.f_int_prev);
+        e.velocity.copy_from_slice(&c.velocity);
+        e.dt = c.dt;
+        e.w_ext = c.w_ext;
+        // the restored grid's nodal arrays are current: none to clear
+        e.momentum.fill([0.0; 2]);
+        e.acc.fill([0.0; 2]);
+        e.mark_current(s);
     }
 
     fn node_velocity(&self) -> Option<&[[f64; 2]]> {

@@ -225,6 +225,12 @@ impl Explicit {
         Ok(())
     }
 
+    /// The grid's active set is the one these arrays were made on (after a
+    /// restore, which rebuilds it).
+    pub fn mark_current<M: Material, const NODES: usize>(&mut self, s: &Solver<M, NODES>) {
+        self.rebuilds = s.grid.rebuilds;
+    }
+
     /// After the active set was rebuilt, this integrator's arrays are zero
     /// on every node that was active before, as the grid's own are.
     fn clear_left_nodes<M: Material, const NODES: usize>(&mut self, s: &Solver<M, NODES>) {

@@ -17,7 +17,7 @@
 
 use super::driver::{Driver, Equilibrium, Stage};
 use super::evs::EvsLinear;
-use super::par::{CHUNK, Shared, for_chunks, min_chunks, sum_chunks};
+use super::par::{CHUNK, Shared, min_chunks, sum_chunks};
 use super::problem::Mode;
 use super::sparse::{Lu, Pattern};
 use super::{SolveError, Solver};
@@ -163,7 +163,7 @@ impl<M: Material> Newton<M> {
                 &s.particles.volume,
             );
         }
-        scatter_mass(s);
+        s.scatter_mass();
         s.external_forces();
         let g = &mut s.grid;
         for &n in &g.active {
@@ -199,7 +199,7 @@ impl<M: Material> Newton<M> {
         for &n in &g.active {
             g.du[n as usize] = [0.0; 2];
         }
-        internal_force(s);
+        s.internal_force();
     }
 
     /// The residual |R| over the free dofs at the increment `grid.du`:
@@ -209,7 +209,7 @@ impl<M: Material> Newton<M> {
         s.strain_increments();
         s.smooth_volumetric_strain();
         self.stress_and_tangent(s);
-        internal_force(s);
+        s.internal_force();
         let g = &s.grid;
         let (active, fe, fi, free) = (&g.active, &g.f_ext, &g.f_int, &g.free);
         let [r2, ..] = sum_chunks(active.len(), &mut s.partials, |r| {
@@ -507,9 +507,9 @@ impl<M: Material> Newton<M> {
         let rebuilds = s.grid.rebuilds;
         s.update_positions()?;
         if s.grid.rebuilds != rebuilds {
-            scatter_mass(s);
+            s.scatter_mass();
             s.external_forces();
-            internal_force(s);
+            s.internal_force();
         }
         Ok(())
     }
@@ -561,15 +561,19 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
             }
             self.residuals.push(r / reference);
         };
-        // a step that moves the grid by more than half a cell is too large
-        // to follow the particles through (and past a collapse, is the
-        // mechanism running away): cut it
-        let converged = converged && self.moves_less_than_half_a_cell(s);
+        // In large deformation a step that moves the grid by more than half
+        // a cell is too large to follow the particles through: converged,
+        // but the loading cuts it where it can. Particles that do not move
+        // (small strain) set no such limit.
+        let too_large = converged
+            && s.formulation.mode == Mode::Large
+            && !self.moves_less_than_half_a_cell(s);
         let out = Equilibrium {
             converged,
+            too_large,
             iterations: it,
             force_error: r / reference,
-            energy_error: 0.0,
+            ..Default::default()
         };
         if converged {
             self.commit(s, it)?;
@@ -590,10 +594,6 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
         }
         self.lap(&mut clock, |t| &mut t.other);
         Ok(out)
-    }
-
-    fn restores(&self) -> bool {
-        true
     }
 
     fn residuals(&self) -> &[f64] {
@@ -638,49 +638,4 @@ fn own_nodes<M: Material, const NODES: usize>(s: &Solver<M, NODES>) -> Csr {
         ring.offsets.push(ring.items.len() as u32);
     }
     ring
-}
-
-/// m_i = sum_p m_p N_ip (Eq. 10), for the self-weight.
-fn scatter_mass<M: Material, const NODES: usize>(s: &mut Solver<M, NODES>) {
-    let g = &mut s.grid;
-    let mass = Shared::new(&mut g.mass);
-    let active = &g.active;
-    for_chunks(active.len(), |r| {
-        for &n in &active[r] {
-            // SAFETY: each active node is in one chunk.
-            unsafe { *mass.get(n as usize) = 0.0 };
-        }
-    });
-    let (p, sh) = (&s.particles, &s.shape);
-    s.layout.for_particles(|i| {
-        let (n, nodes) = (&sh.n[i], &sh.cell_nodes[p.cell[i] as usize]);
-        for a in 0..NODES {
-            // SAFETY: blocks of one colour share no node.
-            unsafe { *mass.get(nodes[a] as usize) += p.mass[i] * n[a] };
-        }
-    });
-}
-
-/// F_int,i = sum_p B_ip^T sigma_p V_p (Eq. 11).
-fn internal_force<M: Material, const NODES: usize>(s: &mut Solver<M, NODES>) {
-    let g = &mut s.grid;
-    let fi = Shared::new(&mut g.f_int);
-    let active = &g.active;
-    for_chunks(active.len(), |r| {
-        for &n in &active[r] {
-            // SAFETY: each active node is in one chunk.
-            unsafe { *fi.get(n as usize) = [0.0; 2] };
-        }
-    });
-    let (p, sh) = (&s.particles, &s.shape);
-    s.layout.for_particles(|i| {
-        let (vol, st) = (p.volume[i], p.stress[i]);
-        let (grad, nodes) = (&sh.grad[i], &sh.cell_nodes[p.cell[i] as usize]);
-        for a in 0..NODES {
-            // SAFETY: blocks of one colour share no node.
-            let f = unsafe { fi.get(nodes[a] as usize) };
-            f[0] += vol * (st[0] * grad[a][0] + st[2] * grad[a][1]);
-            f[1] += vol * (st[2] * grad[a][0] + st[1] * grad[a][1]);
-        }
-    });
 }

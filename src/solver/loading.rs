@@ -3,6 +3,7 @@
 //! sees every step and may end the loading.
 
 use super::driver::{Driver, Stage};
+use super::snapshot::Snapshot;
 use super::state::Grid;
 use super::{SolveError, Solver};
 use crate::material::Material;
@@ -34,19 +35,25 @@ pub struct Loading {
     /// Solve the first load step tightly: its slope is the reference of
     /// the tangent collapse.
     pub tight_reference: bool,
-    /// Cut a step that does not converge, where the driver can retry it.
+    /// Cut a step that fails, runs away or is too large to follow.
     pub cutting: Option<Cutting>,
+    /// A load step that settles by more than this many elastic settlements
+    /// of its whole pressure runs away ([`super::limit::runs_away`]).
+    pub runaway_factor: f64,
 }
 
-/// Automatic step cutting: a load step that does not converge is halved
-/// and tried again, down to `min_fraction` of the increment; a step that
-/// converges in `grow_below` iterations or fewer lets the next one double,
-/// up to the increment. The last converged step at the smallest size is
-/// the convergence collapse load.
+/// Automatic step cutting. A load step that finds no equilibrium, or runs
+/// away, is halved and tried again from where it started until it is no
+/// wider than `bracket` times its level: the limit load's bracket
+/// ([`super::limit`]). One that is too large to follow is halved until
+/// `min_fraction` of the increment, the floor of every cut; at it, the
+/// step is taken as it is. A step that converges in `grow_below`
+/// iterations or fewer lets the next one double, up to the increment.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cutting {
     pub min_fraction: f64,
     pub grow_below: usize,
+    pub bracket: f64,
 }
 
 impl Loading {
@@ -68,7 +75,8 @@ pub struct StepRecord {
     pub pressure: f64,
     pub settlement: f64,
     pub converged: bool,
-    /// Explicit time steps taken.
+    /// Explicit time steps spent on the step, with those of attempts that
+    /// were cut.
     pub time_steps: usize,
     pub force_error: f64,
     pub energy_error: f64,
@@ -88,8 +96,11 @@ pub struct StepRecord {
 pub enum StopReason {
     /// Every load step up to the maximum converged.
     MaxLoad,
-    /// A load step did not reach equilibrium within its step limit.
+    /// A load step found no equilibrium, at its smallest cut: the
+    /// pressure it was to reach.
     NotConverged { pressure: f64 },
+    /// A settlement step found no equilibrium, at its smallest cut.
+    SettlementNotConverged { settlement: f64 },
     /// The monitored settlement passed the limit.
     Settlement { limit: f64 },
     /// The self-weight stage did not reach equilibrium.
@@ -182,8 +193,10 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
 }
 
 /// The whole loading: self-weight, then pressure (or settlement) steps
-/// until the maximum, a step that does not converge (after cutting, where
-/// the driver allows it), the settlement limit, or the observer's stop.
+/// until the maximum, a step that finds no equilibrium at its smallest
+/// cut, the settlement limit, or the observer's stop. Only states in
+/// equilibrium are recorded and shown to the observer: a step that fails
+/// is rolled back, and the run ends on the last one that converged.
 pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     s: &mut Solver<M, NODES>,
     driver: &mut D,
@@ -192,20 +205,37 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
 ) -> std::io::Result<(Vec<StepRecord>, StopReason)> {
     let mut records: Vec<StepRecord> = Vec::new();
     let explicit = driver.time_step().is_some();
-    let cutting = l.cutting.filter(|_| driver.restores());
+    let mut snap = Snapshot::default();
     // the level in units of the increment: whole numbers, or binary
     // fractions of them after a cut, so levels are exact multiples
     let (mut units, mut step) = (0.0f64, 1.0f64);
     let end = l.steps() as f64;
     let (mut k, mut spent, mut cuts) = (if l.gravity { 0 } else { 1 }, 0, 0);
+    // the elastic settlement per unit pressure, from the first load step
+    let mut initial = None;
     while k == 0 || units < end {
         let target = (units + step).min(end);
         let level = target * l.increment.max(0.0);
         let reference = k == 1 && cuts == 0 && l.tight_reference;
+        if k > 0 && cuts == 0 {
+            s.save(&mut snap);
+            driver.save();
+        }
         let from = if k == 0 {
             0.0
         } else {
             std::mem::replace(s.loads.level(l.driven), level)
+        };
+        let start = s.settlement();
+        // the cuts this step may still take: any, down to the floor; for a
+        // collapse, only while it is wider than the bracket asked for
+        let halvable = l
+            .cutting
+            .filter(|c| k > 0 && 0.5 * step >= c.min_fraction);
+        let narrowing = halvable.filter(|c| (level - from).abs() > c.bracket * level.abs());
+        let runaway = match (l.driven, initial, narrowing) {
+            (Driven::Pressure, Some(i), Some(_)) => Some(l.runaway_factor * i * level),
+            _ => None,
         };
         let stage = match (k, l.driven) {
             (0, _) => Stage::Gravity,
@@ -213,6 +243,7 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
                 from,
                 to: level,
                 reference,
+                runaway,
             },
             (_, Driven::Settlement) => Stage::Settlement {
                 from,
@@ -223,20 +254,48 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         let interrupted = || obs.interrupted();
         let r = match driver.equilibrate(s, stage, &interrupted) {
             Ok(r) => r,
-            Err(e) => return Ok((records, stop_on(e))),
+            // a particle carried out of the mesh by a step that can be cut:
+            // too large to follow
+            Err(SolveError::LeftMesh { .. }) if halvable.is_some() => {
+                back(s, driver, &snap);
+                step *= 0.5;
+                cuts += 1;
+                continue;
+            }
+            Err(e) => {
+                if k > 0 {
+                    back(s, driver, &snap);
+                }
+                return Ok((records, stop_on(e)));
+            }
         };
         spent += r.iterations;
-        if let Some(c) = cutting
-            && k > 0
-            && !r.converged
-            && !obs.interrupted()
-            && 0.5 * step >= c.min_fraction
-        {
-            // the driver is back at the step's start: half the step again
-            *s.loads.level(l.driven) = from;
+        if !r.converged && obs.interrupted() {
+            if k > 0 {
+                back(s, driver, &snap);
+            }
+            return Ok((records, StopReason::Interrupted));
+        }
+        let ran_away = r.ran_away
+            || (r.converged && runaway.is_some_and(|limit| s.settlement() - start > limit));
+        let cut = if ran_away || !r.converged {
+            narrowing.is_some()
+        } else {
+            r.too_large && halvable.is_some()
+        };
+        if cut {
+            back(s, driver, &snap);
             step *= 0.5;
             cuts += 1;
             continue;
+        }
+        if !r.converged && k > 0 {
+            back(s, driver, &snap);
+            let why = match l.driven {
+                Driven::Pressure => StopReason::NotConverged { pressure: level },
+                Driven::Settlement => StopReason::SettlementNotConverged { settlement: level },
+            };
+            return Ok((records, why));
         }
         // under displacement control the curve is the reaction against the
         // prescribed settlement
@@ -245,12 +304,15 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             Driven::Settlement if k > 0 => (s.reaction_pressure(), s.loads.settlement),
             Driven::Settlement => (0.0, 0.0),
         };
+        if k == 1 && pressure > 0.0 {
+            initial = Some(settlement / pressure);
+        }
         records.push(StepRecord {
             load_step: k,
             pressure,
             settlement,
             converged: r.converged,
-            time_steps: if explicit { r.iterations } else { 0 },
+            time_steps: if explicit { spent } else { 0 },
             force_error: r.force_error,
             energy_error: r.energy_error,
             newton_iterations: if explicit { 0 } else { spent },
@@ -262,21 +324,18 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         if obs.interrupted() {
             return Ok((records, StopReason::Interrupted));
         }
-        match (k, r.converged) {
-            (0, false) => return Ok((records, StopReason::GravityNotConverged)),
-            // Settlements count from the end of the self-weight stage.
-            (0, true) => driver.reset_stage(s),
-            (_, false) => {
-                let pressure = records.last().expect("this step").pressure;
-                return Ok((records, StopReason::NotConverged { pressure }));
+        if k == 0 {
+            if !r.converged {
+                return Ok((records, StopReason::GravityNotConverged));
             }
-            _ => {
-                units = target;
-                if let Some(c) = cutting
-                    && r.iterations <= c.grow_below
-                {
-                    step = (2.0 * step).min(1.0);
-                }
+            // settlements count from the end of the self-weight stage
+            driver.reset_stage(s);
+        } else {
+            units = target;
+            if let Some(c) = l.cutting
+                && (explicit || r.iterations <= c.grow_below)
+            {
+                step = (2.0 * step).min(1.0);
             }
         }
         k += 1;
@@ -293,6 +352,16 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         }
     }
     Ok((records, StopReason::MaxLoad))
+}
+
+/// The solver and the driver back at the step's start.
+fn back<M: Material, const NODES: usize, D: Driver<M, NODES>>(
+    s: &mut Solver<M, NODES>,
+    driver: &mut D,
+    snap: &Snapshot<M::State>,
+) {
+    s.restore(snap);
+    driver.restore(s);
 }
 
 fn stop_on(e: SolveError) -> StopReason {

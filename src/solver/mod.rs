@@ -19,12 +19,14 @@ pub mod explicit;
 pub mod implicit;
 pub mod kinematics;
 pub mod layout;
+pub mod limit;
 pub mod loading;
 pub mod locate;
 pub mod moving_mesh;
 pub mod par;
 pub mod problem;
 pub mod reorder;
+pub mod snapshot;
 pub mod sparse;
 pub mod state;
 

@@ -5,6 +5,7 @@
 use super::boundary::Loads;
 use super::layout::Layout;
 use super::problem::{Formulation, InitialStress, Problem};
+use super::par::{Shared, for_chunks};
 use super::{SetupError, SolveError, contact, evs, locate, moving_mesh, reorder};
 use crate::material::Material;
 use crate::mesh::Mesh;
@@ -361,5 +362,54 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             let k0 = nu / (1.0 - nu);
             p.stress[i] = [k0 * syy, syy, 0.0, k0 * syy];
         }
+    }
+}
+
+impl<M: Material, const NODES: usize> Solver<M, NODES> {
+    /// m_i = sum_p m_p N_ip (Eq. 10), for the self-weight.
+    pub fn scatter_mass(&mut self) {
+        let s = self;
+        let g = &mut s.grid;
+        let mass = Shared::new(&mut g.mass);
+        let active = &g.active;
+        for_chunks(active.len(), |r| {
+            for &n in &active[r] {
+                // SAFETY: each active node is in one chunk.
+                unsafe { *mass.get(n as usize) = 0.0 };
+            }
+        });
+        let (p, sh) = (&s.particles, &s.shape);
+        s.layout.for_particles(|i| {
+            let (n, nodes) = (&sh.n[i], &sh.cell_nodes[p.cell[i] as usize]);
+            for a in 0..NODES {
+                // SAFETY: blocks of one colour share no node.
+                unsafe { *mass.get(nodes[a] as usize) += p.mass[i] * n[a] };
+            }
+        });
+    }
+
+    /// F_int,i = sum_p B_ip^T sigma_p V_p (Eq. 11).
+    pub fn internal_force(&mut self) {
+        let s = self;
+        let g = &mut s.grid;
+        let fi = Shared::new(&mut g.f_int);
+        let active = &g.active;
+        for_chunks(active.len(), |r| {
+            for &n in &active[r] {
+                // SAFETY: each active node is in one chunk.
+                unsafe { *fi.get(n as usize) = [0.0; 2] };
+            }
+        });
+        let (p, sh) = (&s.particles, &s.shape);
+        s.layout.for_particles(|i| {
+            let (vol, st) = (p.volume[i], p.stress[i]);
+            let (grad, nodes) = (&sh.grad[i], &sh.cell_nodes[p.cell[i] as usize]);
+            for a in 0..NODES {
+                // SAFETY: blocks of one colour share no node.
+                let f = unsafe { fi.get(nodes[a] as usize) };
+                f[0] += vol * (st[0] * grad[a][0] + st[2] * grad[a][1]);
+                f[1] += vol * (st[2] * grad[a][0] + st[1] * grad[a][1]);
+            }
+        });
     }
 }
