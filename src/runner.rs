@@ -204,7 +204,7 @@ impl Job<'_> {
             folder: &mut folder,
             steps_after_collapse: case.stop.steps_after_collapse,
             driven: loading.driven,
-            reading: case.ultimate.reading(),
+            reading: case.reading(),
         };
         let Loaded {
             records,
@@ -227,7 +227,7 @@ impl Job<'_> {
             &records,
             Some(&stop),
             loading.driven,
-            case.ultimate.reading(),
+            case.reading(),
         );
         let thrust = case
             .reference

@@ -108,12 +108,14 @@ mode = "small"
     );
     let case = Case::parse(Path::new("unconfined.toml"), &text, &[]).unwrap();
     let (summary, _) = run_case(&case, "unconfined");
-    let q = summary.qu_convergence_kpa.unwrap() * 1e3;
-    // the last converged step is within the smallest step (1/64 of 2 kPa) below 2c
-    let least = 2.0 * c - 2e3 * case.solver.min_step_fraction;
+    // the limit load's bracket holds 2c, and is as narrow as the cuts go:
+    // 0.1% of the load, or the floor of 1/64 of the 2 kPa increment
+    let [lo, hi] = summary.qu_bracket_kpa.unwrap().map(|q| q.unwrap() * 1e3);
+    assert_eq!(summary.qu_kpa, Some(lo / 1e3));
+    let width = (1e-3 * hi).max(2e3 * case.solver.min_step_fraction);
     assert!(
-        q >= least - 1e-6 && q <= 2.0 * c * (1.0 + 1e-9),
-        "collapse at {q} Pa, 2c = {}",
+        lo <= 2.0 * c * (1.0 + 1e-12) && 2.0 * c <= hi && hi - lo <= width * (1.0 + 1e-12),
+        "collapse bracketed by [{lo}, {hi}] Pa, 2c = {}",
         2.0 * c
     );
     assert!(

@@ -59,7 +59,7 @@ fn an_infinite_scale_scales_the_strength_and_keeps_n_c() {
             text.contains("random_field"),
             "the case as run keeps the field"
         );
-        let q = s.qu_over_c.or(s.qu_convergence_over_c).unwrap() * s.cohesion.unwrap();
+        let q = s.qu_over_c.unwrap() * s.cohesion.unwrap();
         let cp = particle_strength(seed);
         seen.push(cp);
         assert!(

@@ -275,7 +275,7 @@ fn displacement_control_smooth_and_rough_agree_between_schemes() {
                     "{name}, {scheme}: the reaction fell: {w:?}"
                 );
             }
-            let end = s.qu_convergence_over_c.expect("a reaction at the end");
+            let end = rows.last().expect("a reaction at the end")[2];
             let plateau = s.qu_over_c.expect("a plateau");
             for q in [end, plateau] {
                 assert!(

@@ -338,8 +338,8 @@ pub struct UltimateOptions {
     /// Solve the first load step to 1e-4 of its increment, whatever the
     /// tolerance: the slope it gives is the reference.
     pub tight_reference: bool,
-    /// A load step that settles by more than this many times the elastic
-    /// settlement under its whole pressure has run away.
+    /// In large deformation, a load step whose ds/dq passes this many
+    /// times the first step's plunges: the collapse.
     pub runaway_factor: f64,
     /// A step that fails or runs away is bisected until it is no wider
     /// than this share of its pressure: the limit load's bracket.
@@ -361,12 +361,13 @@ impl Default for UltimateOptions {
 /// discretisation error of any mesh a footing is run on.
 pub const DEFAULT_BRACKET: f64 = 1e-3;
 
-impl UltimateOptions {
-    /// How the curve is read.
+impl Case {
+    /// How the load–settlement curve is read.
     pub fn reading(&self) -> crate::solver::limit::Reading {
         crate::solver::limit::Reading {
-            tangent_factor: self.tangent_factor,
-            runaway_factor: self.runaway_factor,
+            tangent_factor: self.ultimate.tangent_factor,
+            runaway_factor: self.ultimate.runaway_factor,
+            large_deformation: self.solver.mode == Mode::Large,
         }
     }
 }

@@ -14,8 +14,8 @@ pub enum Stage {
     /// The surface pressure raised from `from` to `to`, Pa. The first load
     /// step is the `reference` of the load-settlement slope, and is solved
     /// tightly whatever the run's tolerance. Past a settlement increment of
-    /// `runaway`, m, the step has run away and will be cut: a driver may
-    /// give up on it there.
+    /// `runaway`, m, the step plunges and will be cut: a driver may give
+    /// up on it there.
     Load {
         from: f64,
         to: f64,

@@ -3,18 +3,18 @@
 //!
 //! Under load control it is the limit load: the highest pressure in
 //! equilibrium before the collapse, bracketed up to the lowest pressure
-//! past it. The collapse is the first of:
-//! - a step that finds no equilibrium at its smallest cut;
-//! - a run-away: a converged step that settled by more than
-//!   `runaway_factor` times the elastic settlement under its whole
-//!   pressure, after which the soil carried load again (in large
-//!   deformation the footing has sunk in, and the soil stiffens). That
-//!   later load is reported beside the limit, not taken for it. Run-away
-//!   steps that end in no equilibrium are the collapse's last approach
-//!   (small strain has no stiffening): the limit is then the last of them;
-//! - the step that passed the settlement stop.
+//! past it.
+//! - In small strain the collapse is a step that finds no equilibrium at
+//!   its smallest cut: past the limit of a perfectly plastic solve there is
+//!   none, and before it every step converges, however steep.
+//! - In large deformation the soil under a sinking footing carries more
+//!   (it is pushed in, and it stiffens), and the curve has no limit: the
+//!   collapse is where the footing plunges, the first step whose ds/dq
+//!   passes `runaway_factor` times the elastic slope. What the soil carried
+//!   after it is reported beside the limit, not taken for it.
+//! - Either way, the step that passed the settlement stop.
 //!
-//! The loading bisects a step that fails or runs away down to the bracket
+//! The loading bisects a step that fails or plunges down to the bracket
 //! tolerance ([`super::loading::Cutting`]), so the bracket is that narrow.
 //! Under displacement control the ultimate load is the reaction's plateau.
 //! The benchmark's tangent criterion is read beside it.
@@ -29,35 +29,38 @@ pub struct Reading {
     /// the first load step's (under displacement control, where the
     /// reaction's slope falls below its inverse).
     pub tangent_factor: f64,
-    /// A converged step that settles by more than this many times the
-    /// elastic settlement under its whole pressure has run away.
+    /// In large deformation, a step whose ds/dq passes this many times the
+    /// first step's plunges.
     pub runaway_factor: f64,
+    /// Particles move (large deformation): the curve may rise again after
+    /// the collapse.
+    pub large_deformation: bool,
 }
 
 /// The benchmark's slope ratio for the tangent ultimate load.
 pub const TANGENT_FACTOR: f64 = 100.0;
 
-/// A run-away's settlement, in elastic settlements of the whole pressure.
-/// A mechanism that forms inside one step moves a footing by a good part
-/// of its width, tens to hundreds of elastic settlements, at any step
-/// size. A smooth curve needs ds/dq of 10 q / dq times the elastic slope:
-/// 1e4 times in a step of 0.1% of q, which a small-strain solve reaches
-/// within 0.02% of its limit load.
-pub const RUNAWAY_FACTOR: f64 = 10.0;
+/// A plunge's slope ratio. A footing sinking into Tresca clay under its
+/// self-weight settles ds/dq = 1 / gamma, about E / (gamma B) times its
+/// elastic slope: 8,700 times for the paper's footing, and 1,000 to 2,000
+/// on a 1 m mesh, which is stiffer; the yielding before it stays below
+/// 500 times (the tangent criterion's 100 falls inside that rise).
+pub const RUNAWAY_FACTOR: f64 = 1e3;
 
 impl Default for Reading {
     fn default() -> Self {
         Reading {
             tangent_factor: TANGENT_FACTOR,
             runaway_factor: RUNAWAY_FACTOR,
+            large_deformation: true,
         }
     }
 }
 
-/// Whether a load step to pressure `q` that settled by `ds` ran away,
-/// against the elastic settlement per unit pressure `initial`.
-pub fn runs_away(initial: f64, q: f64, ds: f64, factor: f64) -> bool {
-    initial > 0.0 && ds > factor * initial * q
+/// Whether a load step of pressure increment `dq` that settled by `ds`
+/// has ds/dq above `factor` times the elastic slope `initial`.
+pub fn steeper(initial: f64, dq: f64, ds: f64, factor: f64) -> bool {
+    dq > 0.0 && initial > 0.0 && ds > factor * initial * dq
 }
 
 /// What ended the curve's stable part.
@@ -66,7 +69,7 @@ pub fn runs_away(initial: f64, q: f64, ds: f64, factor: f64) -> bool {
 pub enum Definition {
     /// The next step found no equilibrium, at its smallest cut.
     NoEquilibrium,
-    /// The next step ran away.
+    /// The next step plunged (large deformation).
     RunAway,
     /// The next step passed the settlement stop.
     SettlementLimit,
@@ -79,7 +82,7 @@ impl Definition {
     pub fn describe(self) -> &'static str {
         match self {
             Definition::NoEquilibrium => "the highest pressure in equilibrium: none past it",
-            Definition::RunAway => "the highest pressure in equilibrium before a run-away",
+            Definition::RunAway => "the highest pressure in equilibrium before the footing plunged",
             Definition::SettlementLimit => "the highest pressure before the settlement stop",
             Definition::Plateau => "the reaction's plateau",
         }
@@ -100,7 +103,7 @@ pub struct Ultimate {
     /// The benchmark's tangent criterion, Pa, and the settlement there.
     pub tangent: Option<f64>,
     pub tangent_settlement: Option<f64>,
-    /// After a run-away, the highest pressure carried in equilibrium later
+    /// After the plunge, the highest pressure carried in equilibrium later
     /// and its settlement: the soil stiffening again in large deformation.
     pub after_run_away: Option<[f64; 2]>,
     /// The index in the records of the step that decided the collapse
@@ -142,47 +145,29 @@ fn load_control(
         return out;
     };
     let initial = first.settlement / first.pressure;
-    let away = |w: &[(usize, &StepRecord)]| {
-        let ds = w[1].1.settlement - w[0].1.settlement;
-        runs_away(initial, w[1].1.pressure, ds, reading.runaway_factor)
-    };
-    for w in steps.windows(2) {
+    let steep = |w: &[(usize, &StepRecord)], factor: f64| {
         let (a, b) = (w[0].1, w[1].1);
-        let (dq, ds) = (b.pressure - a.pressure, b.settlement - a.settlement);
-        if dq > 0.0 && ds > reading.tangent_factor * initial * dq {
-            out.tangent = Some(b.pressure);
-            out.tangent_settlement = Some(b.settlement);
-            break;
-        }
+        steeper(initial, b.pressure - a.pressure, b.settlement - a.settlement, factor)
+    };
+    if let Some(w) = steps.windows(2).find(|w| steep(w, reading.tangent_factor)) {
+        out.tangent = Some(w[1].1.pressure);
+        out.tangent_settlement = Some(w[1].1.settlement);
     }
     let last = steps.len() - 1;
-    if let Some(n) = (1..=last).find(|&n| away(&steps[n - 1..=n])) {
-        // the run-aways from n on, and whether the soil carried load after
-        let chain_end = (n..=last)
-            .take_while(|&m| away(&steps[m - 1..=m]))
-            .last()
-            .expect("n itself");
-        // The soil carried load after the run-away, or the run ended past
-        // it at its maximum or the settlement stop. Undecided while the run
-        // goes on (the next step tells), and where it was interrupted.
-        let ended_past = matches!(
-            stop,
-            Some(StopReason::MaxLoad | StopReason::Settlement { .. } | StopReason::Collapse { .. })
-        );
-        let decided = chain_end < last || ended_past;
-        if decided {
-            let ((_, a), (k, b)) = (steps[n - 1], steps[n]);
-            out.limit = Some(a.pressure);
-            out.limit_settlement = Some(a.settlement);
-            out.bracket = Some([Some(a.pressure), Some(b.pressure)]);
-            out.definition = Some(Definition::RunAway);
-            out.decided_at = Some(k);
-            out.after_run_away = steps[n + 1..]
-                .iter()
-                .map(|(_, r)| [r.pressure, r.settlement])
-                .max_by(|a, b| a[0].total_cmp(&b[0]));
-            return out;
-        }
+    if reading.large_deformation
+        && let Some(n) = (1..=last).find(|&n| steep(&steps[n - 1..=n], reading.runaway_factor))
+    {
+        let ((_, a), (k, b)) = (steps[n - 1], steps[n]);
+        out.limit = Some(a.pressure);
+        out.limit_settlement = Some(a.settlement);
+        out.bracket = Some([Some(a.pressure), Some(b.pressure)]);
+        out.definition = Some(Definition::RunAway);
+        out.decided_at = Some(k);
+        out.after_run_away = steps[n + 1..]
+            .iter()
+            .map(|(_, r)| [r.pressure, r.settlement])
+            .max_by(|a, b| a[0].total_cmp(&b[0]));
+        return out;
     }
     let (_, end) = steps[last];
     match stop {
@@ -284,8 +269,16 @@ mod tests {
         r
     }
 
+    fn read(r: &[StepRecord], stop: StopReason, large: bool) -> Ultimate {
+        let reading = Reading {
+            large_deformation: large,
+            ..Reading::default()
+        };
+        ultimate(r, Some(&stop), Driven::Pressure, reading)
+    }
+
     fn load(r: &[StepRecord], stop: StopReason) -> Ultimate {
-        ultimate(r, Some(&stop), Driven::Pressure, Reading::default())
+        read(r, stop, false)
     }
 
     #[test]
@@ -299,17 +292,17 @@ mod tests {
             p.push((1e3 * k as f64, s));
         }
         let r = curve(&p);
-        let u = load(&r, StopReason::NotConverged { pressure: 12e3 });
-        assert_eq!(u.limit, Some(11e3));
-        assert_eq!(u.bracket, Some([Some(11e3), Some(12e3)]));
-        assert_eq!(u.definition, Some(Definition::NoEquilibrium));
-        assert_eq!(u.tangent, Some(9e3));
-        assert_eq!(u.tangent_settlement, Some(8e-3 + 0.2));
-        // had the run ended at its maximum load, the run-away from 8 kPa
-        // on would be the collapse; interrupted, nothing is decided
-        let u = load(&r, StopReason::MaxLoad);
-        assert_eq!(u.limit, Some(8e3));
-        assert_eq!(u.definition, Some(Definition::RunAway));
+        for large in [false, true] {
+            let u = read(&r, StopReason::NotConverged { pressure: 12e3 }, large);
+            assert_eq!(u.limit, Some(11e3));
+            assert_eq!(u.limit_settlement, Some(s));
+            assert_eq!(u.bracket, Some([Some(11e3), Some(12e3)]));
+            assert_eq!(u.definition, Some(Definition::NoEquilibrium));
+            assert_eq!(u.tangent, Some(9e3));
+            assert_eq!(u.tangent_settlement, Some(8e-3 + 0.2));
+        }
+        // the run ended otherwise: no collapse was seen
+        assert_eq!(load(&r, StopReason::MaxLoad).limit, None);
         assert_eq!(load(&r, StopReason::Interrupted).limit, None);
     }
 
@@ -319,32 +312,81 @@ mod tests {
         let mut bad = rec(4, 4e3, 10.0);
         bad.converged = false;
         r.push(bad);
-        let u = load(&r, StopReason::NotConverged { pressure: 4e3 });
-        assert_eq!(u.limit, Some(3e3));
-        assert_eq!(u.tangent, None);
-        assert_eq!(u.bracket, Some([Some(3e3), Some(4e3)]));
+        for large in [false, true] {
+            let u = read(&r, StopReason::NotConverged { pressure: 4e3 }, large);
+            assert_eq!(u.limit, Some(3e3));
+            assert_eq!(u.tangent, None);
+            assert_eq!(u.bracket, Some([Some(3e3), Some(4e3)]));
+        }
     }
 
-    #[test]
-    fn a_run_away_followed_by_stiffening_is_the_collapse_and_is_reported() {
-        // 5.28 at 10.6 mm, a jump of 171 mm to 5.32, then stiff again up
-        // to 5.44 and no equilibrium at 5.48 (the 2 kPa run of issue 23)
+    /// The 2 kPa run of issue 23 (c = 50 kPa): elastic at 1.3e-8 m/Pa, 5.28
+    /// at 10.6 mm, a jump of 171 mm to 5.32, stiff again up to 5.44 at 188
+    /// mm, then no equilibrium at 5.48.
+    fn plunge_and_stiffen() -> Vec<StepRecord> {
         let c = 50e3;
         let mut p: Vec<(f64, f64)> = (1..=132)
             .map(|k| (2e3 * k as f64, 2.6e-5 * k as f64))
             .collect();
         p[131].1 = 10.6e-3;
-        p.push((5.32 * c, 0.1819));
-        p.push((5.36 * c, 0.1821));
-        p.push((5.40 * c, 0.1829));
+        p.extend([(5.32 * c, 0.1819), (5.36 * c, 0.1821), (5.40 * c, 0.1829)]);
         p.push((5.44 * c, 0.1877));
-        let r = curve(&p);
-        let u = load(&r, StopReason::NotConverged { pressure: 5.48 * c });
+        curve(&p)
+    }
+
+    #[test]
+    fn a_plunge_followed_by_stiffening_is_the_collapse_and_is_reported() {
+        let (r, c) = (plunge_and_stiffen(), 50e3);
+        let u = read(&r, StopReason::NotConverged { pressure: 5.48 * c }, true);
         assert_eq!(u.definition, Some(Definition::RunAway));
         assert_eq!(u.limit, Some(264e3));
+        assert_eq!(u.limit_settlement, Some(10.6e-3));
         assert_eq!(u.bracket, Some([Some(264e3), Some(5.32 * c)]));
         assert_eq!(u.after_run_away, Some([5.44 * c, 0.1877]));
         assert_eq!(u.decided_at, Some(133));
+        assert_eq!(u.tangent, Some(264e3));
+    }
+
+    #[test]
+    fn a_smooth_plunge_is_read_where_its_slope_passes_the_factor() {
+        // elastic at 1e-8 m/Pa, yielding at 50 then 500 times that, then
+        // sinking at 1,500 times, as a coarse mesh's footing does
+        let mut p = vec![];
+        let mut s = 0.0;
+        for k in 1..=40 {
+            s += 1e-8 * 1e3 * [1.0, 50.0, 500.0, 1500.0][(k - 1) / 10];
+            p.push((1e3 * k as f64, s));
+        }
+        let u = read(&curve(&p), StopReason::MaxLoad, true);
+        assert_eq!(u.limit, Some(30e3));
+        assert_eq!(u.bracket, Some([Some(30e3), Some(31e3)]));
+        assert_eq!(u.tangent, Some(21e3));
+        assert_eq!(u.after_run_away, Some([40e3, s]));
+    }
+
+    #[test]
+    fn both_schemes_read_the_same_load_from_the_same_curve() {
+        // the same points as an explicit run records them (time steps) and
+        // as an implicit one does (Newton iterations, cuts, residuals)
+        let explicit = plunge_and_stiffen();
+        let mut implicit = explicit.clone();
+        for (k, r) in implicit.iter_mut().enumerate() {
+            r.time_steps = 0;
+            r.newton_iterations = 3 + k % 4;
+            r.cuts = k % 2;
+            r.residuals = vec![1.0, 1e-3, 1e-9];
+        }
+        for large in [false, true] {
+            let stop = StopReason::NotConverged { pressure: 274e3 };
+            assert_eq!(
+                read(&explicit, stop.clone(), large),
+                read(&implicit, stop, large)
+            );
+        }
+        // read as small strain the same curve has no plunge: its last step
+        let u = load(&explicit, StopReason::NotConverged { pressure: 274e3 });
+        assert_eq!(u.limit, Some(5.44 * 50e3));
+        assert_eq!(u.definition, Some(Definition::NoEquilibrium));
     }
 
     #[test]
@@ -356,9 +398,11 @@ mod tests {
                 (q, 1e-6 * q + 1e-12 * q * q)
             })
             .collect();
-        let u = load(&curve(&p), StopReason::MaxLoad);
-        assert_eq!(u.limit, None);
-        assert_eq!(u.definition, None);
+        for large in [false, true] {
+            let u = read(&curve(&p), StopReason::MaxLoad, large);
+            assert_eq!(u.limit, None);
+            assert_eq!(u.definition, None);
+        }
     }
 
     #[test]

@@ -37,8 +37,9 @@ pub struct Loading {
     pub tight_reference: bool,
     /// Cut a step that fails, runs away or is too large to follow.
     pub cutting: Option<Cutting>,
-    /// A load step that settles by more than this many elastic settlements
-    /// of its whole pressure runs away ([`super::limit::runs_away`]).
+    /// A load step whose ds/dq passes this many times the first step's
+    /// plunges ([`super::limit`]): in large deformation it is cut, to find
+    /// where; an explicit step gives up on equilibrium there.
     pub runaway_factor: f64,
 }
 
@@ -212,7 +213,7 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     let end = l.steps() as f64;
     let (mut k, mut spent, mut cuts) = (if l.gravity { 0 } else { 1 }, 0, 0);
     // the elastic settlement per unit pressure, from the first load step
-    let mut initial = None;
+    let mut initial: Option<f64> = None;
     while k == 0 || units < end {
         let target = (units + step).min(end);
         let level = target * l.increment.max(0.0);
@@ -234,7 +235,7 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             .filter(|c| k > 0 && 0.5 * step >= c.min_fraction);
         let narrowing = halvable.filter(|c| (level - from).abs() > c.bracket * level.abs());
         let runaway = match (l.driven, initial, narrowing) {
-            (Driven::Pressure, Some(i), Some(_)) => Some(l.runaway_factor * i * level),
+            (Driven::Pressure, Some(i), Some(_)) => Some(l.runaway_factor * i * (level - from)),
             _ => None,
         };
         let stage = match (k, l.driven) {
@@ -276,8 +277,13 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             }
             return Ok((records, StopReason::Interrupted));
         }
+        // A plunge is cut in large deformation, where it may be followed by
+        // the soil stiffening again; in small strain a steep step that
+        // converged is on the way to the limit, and taken.
         let ran_away = r.ran_away
-            || (r.converged && runaway.is_some_and(|limit| s.settlement() - start > limit));
+            || (r.converged
+                && s.formulation.mode == super::Mode::Large
+                && runaway.is_some_and(|limit| s.settlement() - start > limit));
         let cut = if ran_away || !r.converged {
             narrowing.is_some()
         } else {
