@@ -1,9 +1,13 @@
 #!/usr/bin/env python3
 """CI's check of a study's output: a CSV row per case with finite numbers,
-q_u/c inside the band README quotes for it, and non-empty PNGs.
+q_u/c inside the band README quotes for it, each q_u/c the one its run's
+summary.json holds (the one reading, src/solver/limit.rs), and non-empty
+PNGs.
 
     python3 scripts/check_study.py results/refine/refine.csv 4 results/refine/refine.png ...
-        [--band cell_type=quad,cell_size=0.5:5.24:5.48 ...]
+        [--band cell_type=quad,cell_size=0.5:5.24:5.48 ...] [--runs DIR]
+
+The runs are in DIR/<name> (default: the table's folder).
 
 A band is `field=value[,field=value]:lo:hi`: the row whose fields have those
 values must exist and have lo <= q_u/c <= hi; `:none` in place of lo:hi says
@@ -13,6 +17,9 @@ import csv
 import math
 import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
 
 
 def main():
@@ -25,7 +32,13 @@ def main():
         i = args.index("--band")
         bands.append(args[i + 1])
         del args[i:i + 2]
+    runs = None
+    if "--runs" in args:
+        i = args.index("--runs")
+        runs = args[i + 1]
+        del args[i:i + 2]
     path, rows_wanted, pngs = args[0], int(args[1]), args[2:]
+    runs = runs or os.path.dirname(os.path.abspath(path))
     rows = list(csv.DictReader(open(path)))
     fails = []
     if len(rows) != rows_wanted:
@@ -56,6 +69,9 @@ def main():
         lo, hi = map(float, limits)
         if q == "" or not lo <= float(q) <= hi:
             fails.append(f"{path}: {where}: q_u/c = {q!r} outside the quoted band [{lo}, {hi}]")
+    fails += [f"{path}: {m}" for m in common.check_against_summaries(path, runs)]
+    if not any(r.get("name") for r in rows):
+        fails.append(f"{path}: no name column to find the runs' summaries by")
     for p in pngs:
         if not os.path.isfile(p) or os.path.getsize(p) < 1000:
             fails.append(f"{p}: missing or empty")

@@ -59,13 +59,10 @@ def run(name, out_dir, case=None, sets=(), threads=1):
 
 
 def answer(s):
-    """A run's q_u/c: the tangent one; for the implicit scheme, whose steps
-    are cut near the collapse, the last step converged at the smallest size
-    where the tangent was not reached (the collapse came in under a step)."""
-    q = s.get("qu_over_c")
-    if not q and s.get("scheme") == "implicit":
-        q = s.get("qu_convergence_over_c")
-    return q
+    """A run's q_u/c, as `mpm` reads it (src/solver/limit.rs): the limit
+    load under load control, the plateau under displacement control. No
+    script reads another figure in its place."""
+    return s.get("qu_over_c")
 
 
 def run_all(jobs, specs):
@@ -136,15 +133,42 @@ def write_csv(path, rows, fields):
 
 
 def describe(r):
-    """The table fields of a run."""
+    """The table fields of a run: its q_u/c with the top of its bracket, what
+    ended the stable curve, the benchmark's tangent q_u beside it."""
     q = answer(r)
     steps = r.get("time_steps") or r.get("newton_iterations")
+    top = (r.get("qu_bracket") or [None, None])[1]
+    tangent = r.get("qu_tangent_over_c")
     return {
+        "name": r.get("name", ""),
         "particles": r.get("particles", ""),
-        "qu_over_c": f"{q:.4f}" if q else "",
-        "error": f"{q / PI2 - 1:+.4f}" if q else "",
+        "qu_over_c": f"{q:.6f}" if q else "",
+        "qu_high": f"{top:.6f}" if top else "",
+        "definition": r.get("qu_definition") or "",
+        "tangent_over_c": f"{tangent:.6f}" if tangent else "",
+        "error": f"{q / PI2 - 1:+.5f}" if q else "",
         "wall_s": f"{r['wall']:.2f}",
         "time_steps": steps if steps is not None else "",
         "particle_steps_per_s": f"{r['particle_steps_per_second']:.3e}" if r.get("particle_steps_per_second") else "",
-        "status": r.get("failure") or ("ok" if r.get("qu_over_c") else "ok (last converged step)"),
+        "status": r.get("failure") or "ok",
     }
+
+
+def check_against_summaries(table_path, run_dir):
+    """Every q_u/c in a study's table is its run's summary.json value: the
+    one reading, copied, not recomputed. Returns the mismatches."""
+    bad = []
+    for row in csv.DictReader(open(table_path)):
+        name = row.get("name")
+        if not name:
+            continue
+        path = os.path.join(run_dir, name, "summary.json")
+        if not os.path.exists(path):
+            bad.append(f"{name}: no summary.json in {run_dir}")
+            continue
+        s = json.load(open(path))
+        q = s.get("qu_over_c")
+        t = row.get("qu_over_c", "")
+        if (q is None) != (t == "") or (q is not None and abs(float(t) - q) > 5e-7):
+            bad.append(f"{name}: table {t or 'none'}, summary {q}")
+    return bad

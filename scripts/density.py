@@ -35,7 +35,7 @@ def main():
     specs = [(f"ppc-{n}", a.out, a.case, [f"particles.per_cell={n}", "output.particles=false", "output.grid=false"] + a.set) for n in a.ppc]
     results = common.run_all(a.jobs, specs)
     rows = [{"ppc": n, **common.describe(r)} for n, r in zip(a.ppc, results)]
-    fields = ["ppc", "particles", "qu_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s", "status"]
+    fields = ["ppc", "name", "particles", "qu_over_c", "qu_high", "definition", "tangent_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s", "status"]
     common.write_csv(os.path.join(a.out, "density.csv"), rows, fields)
     labels = [f"{n} per cell" for n in a.ppc]
     common.plot_curves(results, os.path.join(a.out, "load_displacement.png"), "particles per cell (Fig. 9)", labels=labels)

@@ -130,7 +130,7 @@ def main():
             index.append((fig, name, case, legend))
     results = common.run_all(a.jobs, specs)
     rows = [{"figure": fig, "run": name, "case": case, **common.describe(r)} for (fig, name, case, _), r in zip(index, results)]
-    common.write_csv(os.path.join(a.out, "paper.csv"), rows, ["figure", "run", "case", "particles", "qu_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s", "status"])
+    common.write_csv(os.path.join(a.out, "paper.csv"), rows, ["figure", "run", "case", "particles", "qu_over_c", "qu_high", "definition", "tangent_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s", "status", "name"])
     for fig in a.only:
         sel = [(r, legend) for (f, _, _, legend), r in zip(index, results) if f == fig]
         runs, labels = [r for r, _ in sel], [lab for _, lab in sel]

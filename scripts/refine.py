@@ -4,6 +4,13 @@
     python3 scripts/refine.py                          # 1.0 0.5 0.25 0.2 0.1 m, quads and triangles
     python3 scripts/refine.py --sizes 1.0 0.5 --jobs 2 # the short version CI runs
     python3 scripts/refine.py --no-evs --mode small --ppc 1 --cells tri
+    python3 scripts/refine.py --mode small --weightless --scheme implicit --sizes 1.0 0.5 0.2 0.1 0.05 0.025 \
+        --set load.increment=20e3 --tight --out results/refine-small   # the problem whose answer is pi + 2
+
+The answer read is mpm's one q_u (src/solver/limit.rs): the limit load
+with its bracket; the table has the benchmark's tangent q_u beside it.
+--tight bisects the collapse to 1e-4 of the load (0.1% by default), for a
+Richardson extrapolation that the bracket does not blur.
 
 Meshes come from Gmsh (meshes/footing-*.geo at each size); each is run with
 the default case (self-weight, then the footing load on the particles) and
@@ -32,6 +39,9 @@ def main():
     ap.add_argument("--ppc", type=int, default=4)
     ap.add_argument("--mode", default="large", choices=["large", "small"])
     ap.add_argument("--no-evs", action="store_true")
+    ap.add_argument("--weightless", action="store_true", help="no self-weight (gravity.enabled = false)")
+    ap.add_argument("--scheme", default=None, choices=["explicit", "implicit"])
+    ap.add_argument("--tight", action="store_true", help="bracket the collapse to 1e-4 of the load")
     ap.add_argument("--set", action="append", default=[], help="more case overrides, key=value")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--compare", metavar="DIR", help="another study's folder (its refine.csv), drawn dashed in refine.png")
@@ -53,7 +63,14 @@ def main():
                 meta.append((cells, h, f"gmsh: {e}"))
                 continue
             sets = [f"mesh.file={os.path.abspath(path)}", f"particles.per_cell={a.ppc}", f"solver.mode={a.mode}",
-                    f"solver.evs={'false' if a.no_evs else 'true'}", "output.particles=false", "output.grid=false"] + a.set
+                    f"solver.evs={'false' if a.no_evs else 'true'}", "output.particles=false", "output.grid=false"]
+            if a.weightless:
+                sets.append("gravity.enabled=false")
+            if a.scheme:
+                sets.append(f"solver.scheme={a.scheme}")
+            if a.tight:
+                sets += ["ultimate.bracket=1e-4", "solver.min_step_fraction=1e-4"]
+            sets += a.set
             specs.append((name, a.out, None, sets))
             meta.append((cells, h, None))
     results = common.run_all(a.jobs, specs)
@@ -65,11 +82,13 @@ def main():
         r = results[k]
         k += 1
         rows.append({"cell_size": h, "cell_type": cells, "ppc": a.ppc, **common.describe(r), "_run": r})
-    fields = ["cell_size", "cell_type", "ppc", "particles", "qu_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s", "status"]
+    fields = ["cell_size", "cell_type", "ppc", "name", "particles", "qu_over_c", "qu_high", "definition", "tangent_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s", "status"]
     common.write_csv(os.path.join(a.out, "refine.csv"), rows, fields)
     plot_error(rows, os.path.join(a.out, "refine.png"), a)
     runs = [r["_run"] for r in rows if "_run" in r]
-    common.plot_curves(runs, os.path.join(a.out, "load_displacement.png"), f"mesh refinement ({a.mode}, {a.ppc} per cell, EVS {'off' if a.no_evs else 'on'})")
+    weight = ", weightless" if a.weightless else ""
+    common.plot_curves(runs, os.path.join(a.out, "load_displacement.png"),
+                       f"mesh refinement ({scheme_of(a)}, {a.mode}{weight}, {a.ppc} per cell, EVS {'off' if a.no_evs else 'on'})")
     print(open(os.path.join(a.out, "refine.csv")).read())
     lines = []
     for cells in a.cells:
@@ -91,7 +110,7 @@ def richardson(three):
     asymptotic range (the differences change sign, or p falls outside 0.2-5)."""
     (h1, q1), (h2, q2), (h3, q3) = three
     d12, d23 = q1 - q2, q2 - q3
-    where = f"h = {h1:g}, {h2:g}, {h3:g} m: q_u/c = {q1:.3f}, {q2:.3f}, {q3:.3f}"
+    where = f"h = {h1:g}, {h2:g}, {h3:g} m: q_u/c = {q1:.4f}, {q2:.4f}, {q3:.4f}"
     if d12 == 0 or d23 == 0 or (d12 > 0) != (d23 > 0):
         return f"{where}: not monotone, no extrapolation"
     f = lambda p: (h1 ** p - h2 ** p) / (h2 ** p - h3 ** p) - d12 / d23
@@ -106,11 +125,11 @@ def richardson(three):
             lo = mid
     p = 0.5 * (lo + hi)
     q0 = q3 - d23 * h3 ** p / (h2 ** p - h3 ** p)
-    return f"{where}: observed order {p:.2f}, q_u/c(h -> 0) = {q0:.3f} ({100 * (q0 / common.PI2 - 1):+.2f}% against pi + 2)"
+    return f"{where}: observed order {p:.2f}, q_u/c(h -> 0) = {q0:.4f} ({100 * (q0 / common.PI2 - 1):+.3f}% against pi + 2)"
 
 
-def scheme_of(sets):
-    return "implicit" if "solver.scheme=implicit" in sets else "explicit"
+def scheme_of(a):
+    return a.scheme or ("implicit" if "solver.scheme=implicit" in a.set else "explicit")
 
 
 def plot_error(rows, path, a):
@@ -119,7 +138,7 @@ def plot_error(rows, path, a):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=110)
-    label = a.label or scheme_of(a.set)
+    label = a.label or scheme_of(a)
     if a.compare:
         other = list(csv.DictReader(open(os.path.join(a.compare, "refine.csv"))))
         for cells, marker in (("quad", "s"), ("tri", "^")):

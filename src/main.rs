@@ -202,6 +202,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     );
                     return Ok(ExitCode::from(130));
                 }
+                StopReason::GravityNotConverged => bail!(
+                    "{}: the self-weight stage found no equilibrium in solver.max_steps_per_load_step (or max_iterations): no load step ran (output so far is in {})",
+                    case_path.display(),
+                    out.display()
+                ),
                 StopReason::Error { message } => bail!(
                     "{}: {message} (output so far is in {})",
                     case_path.display(),

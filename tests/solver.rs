@@ -160,16 +160,16 @@ fn footing_default_case_is_near_pi_plus_2_and_a_finer_mesh_is_closer() {
     let coarse = footing(1.0);
     let default = footing(0.5);
     let err = |r: f64| (r / PI_PLUS_2 - 1.0).abs();
-    // measured: 5.30 (+3.1%) on 0.5 m, 5.62 (+9.3%) on 1.0 m; solver
-    // settings and rounding move them by 0.2% (scripts/invariance.py), and a
-    // 2 kPa step is 0.4%: no more is allowed
+    // measured: 5.300 (+3.1%) on 0.5 m, 5.655 (+10.0%) on 1.0 m, where the
+    // footing plunges; the bracket is 0.1%, and solver settings and
+    // rounding move them by 0.2% (scripts/invariance.py): no more is allowed
     assert!(
-        (5.28..=5.32).contains(&default),
-        "default case: q_u/c = {default}, measured 5.30"
+        (5.285..=5.315).contains(&default),
+        "default case: q_u/c = {default}, measured 5.300"
     );
     assert!(
-        (5.60..=5.64).contains(&coarse),
-        "1.0 m: q_u/c = {coarse}, measured 5.62"
+        (5.64..=5.67).contains(&coarse),
+        "1.0 m: q_u/c = {coarse}, measured 5.655"
     );
     assert!(
         err(default) < err(coarse),

@@ -144,20 +144,20 @@ impl Summary {
         let stop = match &self.stop {
             StopReason::MaxLoad => "the maximum load was reached".to_string(),
             StopReason::NotConverged { pressure } => format!(
-                "the load step at {:.1} kPa did not converge",
-                pressure / 1e3
+                "the load step to {} kPa found no equilibrium, at its smallest cut",
+                short(pressure / 1e3)
             ),
             StopReason::SettlementNotConverged { settlement } => format!(
-                "the settlement step to {:.2} mm did not converge",
-                settlement * 1e3
+                "the settlement step to {} mm found no equilibrium, at its smallest cut",
+                short(settlement * 1e3)
             ),
             StopReason::Settlement { limit } => format!("the settlement passed {limit} m"),
             StopReason::GravityNotConverged => "the self-weight stage did not converge".into(),
             StopReason::Error { message } => format!("error: {message}"),
             StopReason::Interrupted => "interrupted".into(),
             StopReason::Collapse { pressure } => format!(
-                "the tangent collapse at {:.1} kPa was found (stop.steps_after_collapse)",
-                pressure / 1e3
+                "the collapse at {} kPa was found (stop.steps_after_collapse)",
+                short(pressure / 1e3)
             ),
         };
         if let Some(w) = &self.wall {
@@ -186,4 +186,11 @@ impl Summary {
         }
         s
     }
+}
+
+/// A level to the bracket's resolution, without trailing zeros: 530.5,
+/// 20.03125.
+fn short(x: f64) -> String {
+    let s = format!("{x:.5}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }

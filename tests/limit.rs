@@ -1,0 +1,193 @@
+//! One ultimate load, read from states in equilibrium only
+//! (`mpm::solver::limit`), end to end: a sharp collapse bracketed by the
+//! step that found no equilibrium, a plunge followed by the soil
+//! stiffening again, a steep curve that is no collapse, and both schemes
+//! reading one load. (The reading on curves alone: the unit tests in
+//! src/solver/limit.rs.)
+
+use mpm::case::Case;
+use mpm::solver::StopReason;
+use mpm::solver::limit::Definition;
+use std::path::Path;
+mod common;
+
+/// The rows of a run's `load_displacement.csv`: each field by its header.
+fn table(out: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(String::from)
+        .collect();
+    lines
+        .map(|l| header.iter().cloned().zip(l.split(',').map(String::from)).collect())
+        .collect()
+}
+
+fn num(row: &std::collections::HashMap<String, String>, key: &str) -> f64 {
+    row[key].parse().unwrap()
+}
+
+/// A 1 m square block of Tresca soil, loaded on its top by nodal forces,
+/// free at its sides: it collapses at q = 2c exactly.
+fn unconfined(scheme: &str) -> Case {
+    let text = format!(
+        r#"
+[mesh.block]
+width = 1.0
+height = 1.0
+h = 0.25
+cells = "quad"
+footing = 1.0
+[particles]
+per_cell = 4
+[[materials]]
+group = "soil"
+model = "tresca"
+E = 10e6
+nu = 0.3
+density = 2000.0
+cohesion = 10e3
+[[fixities]]
+group = "symmetry"
+x = true
+[[fixities]]
+group = "bottom"
+y = true
+[gravity]
+enabled = false
+[load]
+group = "footing"
+on = "nodes"
+increment = 2e3
+max = 30e3
+[solver]
+scheme = "{scheme}"
+mode = "small"
+[output]
+particles = false
+grid = false
+"#
+    );
+    Case::parse(Path::new("unconfined.toml"), &text, &[]).unwrap()
+}
+
+#[test]
+fn a_sharp_collapse_is_bracketed_by_the_step_with_no_equilibrium_in_both_schemes() {
+    let c = 10e3;
+    for scheme in ["explicit", "implicit"] {
+        let case = unconfined(scheme);
+        let (s, out) = common::run_quietly(&case, Path::new("unconfined.toml"), scheme);
+        // the failed step is no row: every row is a state in equilibrium,
+        // and the last is the limit load
+        let rows = table(&out);
+        assert!(rows.iter().all(|r| r["converged"] == "yes"), "{scheme}");
+        let last = rows.last().unwrap();
+        assert_eq!(s.qu_kpa, Some(num(last, "pressure_kpa")), "{scheme}");
+        assert_eq!(s.qu_definition, Some(Definition::NoEquilibrium));
+        let [lo, hi] = s.qu_bracket_kpa.unwrap().map(|q| q.unwrap() * 1e3);
+        match s.stop {
+            StopReason::NotConverged { pressure } => assert_eq!(pressure, hi),
+            ref other => panic!("{scheme}: stopped for {other:?}"),
+        }
+        // bracketed to the floor of the cuts, 1/64 of the 2 kPa step
+        let width = 2e3 * case.solver.min_step_fraction;
+        assert!(
+            lo <= 2.0 * c * (1.0 + 1e-9) && 2.0 * c <= hi && hi - lo <= width * (1.0 + 1e-9),
+            "{scheme}: [{lo}, {hi}] Pa against 2c = {}",
+            2.0 * c
+        );
+    }
+}
+
+#[test]
+fn a_plunge_then_stiffening_is_the_collapse_and_both_schemes_read_it() {
+    // the default footing in large deformation, 4 kPa steps: it plunges
+    // 0.17 m at 5.30 c and the soil then carries up to 5.42 c; the stop
+    // waits two steps past the plunge
+    let go = |scheme: &str| {
+        let case = Case::default_case(&[
+            format!("solver.scheme={scheme}"),
+            "load.increment=4e3".into(),
+            "stop.steps_after_collapse=2".into(),
+            "output.particles=false".into(),
+            "output.grid=false".into(),
+        ])
+        .unwrap();
+        common::run_quietly(&case, Path::new("default"), &format!("plunge-{scheme}")).0
+    };
+    let (e, i) = (go("explicit"), go("implicit"));
+    // explicit finds equilibrium after the plunge, and goes on
+    assert_eq!(e.qu_definition, Some(Definition::RunAway));
+    assert!(matches!(e.stop, StopReason::Collapse { .. }), "{:?}", e.stop);
+    let after = e.after_run_away.as_ref().expect("the load after the plunge");
+    let [lo, hi] = e.qu_bracket.unwrap().map(Option::unwrap);
+    assert!(after.over_c.unwrap() > hi && after.settlement_m > 0.15);
+    assert!(hi - lo <= 1e-3 * hi * (1.0 + 1e-9), "[{lo}, {hi}]");
+    // Newton finds none past it: the same load, by the other ending
+    assert!(i.qu_definition.is_some());
+    let (qe, qi) = (e.qu_over_c.unwrap(), i.qu_over_c.unwrap());
+    assert!(
+        (qe / qi - 1.0).abs() < 2e-3,
+        "explicit {qe} ({:?}), implicit {qi} ({:?})",
+        e.qu_definition,
+        i.qu_definition
+    );
+    assert!((5.28..5.32).contains(&qe), "q_u/c = {qe}, measured 5.30");
+}
+
+#[test]
+fn a_steep_curve_past_half_a_cell_a_step_is_no_collapse() {
+    // soft elastic soil in large deformation: 25 kPa steps, the floor of
+    // the cuts, move its nodes by more than half a cell; such a step is
+    // taken at the floor, and the curve goes on to the maximum load
+    let text = r#"
+[mesh.block]
+width = 5.0
+height = 5.0
+h = 0.5
+cells = "quad"
+footing = 1.0
+air = 1.0
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 1e6
+nu = 0.3
+density = 1800.0
+[[fixities]]
+group = "symmetry"
+x = true
+[[fixities]]
+group = "far"
+x = true
+[[fixities]]
+group = "bottom"
+x = true
+y = true
+[gravity]
+enabled = false
+[load]
+group = "footing"
+on = "particles"
+increment = 100e3
+max = 400e3
+[solver]
+scheme = "implicit"
+mode = "large"
+min_step_fraction = 0.25
+[output]
+particles = false
+grid = false
+"#;
+    let case = Case::parse(Path::new("soft.toml"), text, &[]).unwrap();
+    let (s, out) = common::run_quietly(&case, Path::new("soft.toml"), "soft");
+    assert_eq!(s.stop, StopReason::MaxLoad);
+    assert_eq!((s.qu_kpa, s.qu_definition), (None, None));
+    let rows = table(&out);
+    let floor = rows.iter().filter(|r| num(r, "cuts") == 2.0).count();
+    assert!(floor >= 2, "steps taken at the floor: {floor}");
+    assert!(s.settlement_m > 1.0, "settled {} m", s.settlement_m);
+}
