@@ -9,12 +9,13 @@ For each mesh four runs, one at a time (so the timings do not share the
 machine):
   explicit        the case's settings: 2 kPa steps, dynamic relaxation to 1%
   explicit tight  ten times tighter (1e-3); skipped at 0.1 m unless --tight-all
-  implicit        20 kPa steps, Newton to 1e-8, steps cut down to 1/64 near collapse
-  implicit tight  2 kPa steps, Newton to 1e-10, cut down to 1/256
+  implicit        20 kPa steps, Newton to 1e-8, the collapse bracketed to 0.1%
+  implicit tight  2 kPa steps, Newton to 1e-10, bracketed to 0.01%
 "Converged" is within 0.5% of the tight run of the same scheme. Prints a
-table of q_u/c (tangent and last converged step), wall time, time steps or
-Newton iterations, the speed-up, and the implicit's time by phase; writes it
-to --out (default results/implicit) as implicit.csv and implicit.md.
+table of q_u/c (mpm's one reading, with the top of its bracket and the
+tangent q_u beside it), wall time, time steps or Newton iterations, the
+speed-up, and the implicit's time by phase; writes it to --out (default
+results/implicit) as implicit.csv and implicit.md.
 """
 import argparse
 import os
@@ -32,13 +33,9 @@ RUNS = {
                        "solver.max_steps_per_load_step=200000"],
     "implicit": ["solver.scheme=implicit", "load.increment=20e3"],
     "implicit tight": ["solver.scheme=implicit", "load.increment=2e3", "solver.newton_tolerance=1e-10",
-                       "solver.min_step_fraction=0.00390625"],
+                       "solver.min_step_fraction=0.00390625", "ultimate.bracket=1e-4"],
 }
-
-
-def answer(r):
-    """The run's q_u/c: the tangent one, or the last converged step's where the tangent was not reached."""
-    return r.get("qu_over_c") or r.get("qu_convergence_over_c")
+answer = common.answer
 
 
 def main():
@@ -63,9 +60,9 @@ def main():
                 continue
             r = common.run(f"{m}-{name.replace(' ', '-')}", a.out, None, sets + extra, threads=0)
             found[name] = r
-            q, qc = r.get("qu_over_c"), r.get("qu_convergence_over_c")
-            print(f"{label:18} {name:15} q_u/c {q or float('nan'):.4f} (last converged {qc or float('nan'):.4f}) "
-                  f"{r['wall']:7.2f} s", flush=True)
+            q, qt = r.get("qu_over_c"), r.get("qu_tangent_over_c")
+            print(f"{label:18} {name:15} q_u/c {q or float('nan'):.4f} ({r.get('qu_definition')}; tangent "
+                  f"{qt or float('nan'):.4f}) {r['wall']:7.2f} s", flush=True)
         for name, r in found.items():
             scheme = name.split()[0]
             tight = found.get(f"{scheme} tight")
@@ -73,9 +70,7 @@ def main():
             phases = r.get("phase_seconds") or {}
             total = sum(phases.values()) or 1.0
             rows.append({
-                "mesh": label, "run": name, "particles": r.get("particles", ""),
-                "qu_over_c": f"{r['qu_over_c']:.4f}" if r.get("qu_over_c") else "",
-                "qu_convergence_over_c": f"{r['qu_convergence_over_c']:.4f}" if r.get("qu_convergence_over_c") else "",
+                "mesh": label, "run": name, **common.describe(r),
                 "against_tight": f"{100 * (q / qt - 1):+.2f}%" if q and qt else "",
                 "wall_s": f"{r['wall']:.2f}",
                 "work": f"{r.get('newton_iterations', 0)} iterations" if scheme == "implicit"
@@ -84,14 +79,15 @@ def main():
                 **{f"{k}_share": f"{100 * v / total:.0f}%" for k, v in phases.items()},
                 "status": r.get("failure", "ok"),
             })
-    fields = ["mesh", "run", "particles", "qu_over_c", "qu_convergence_over_c", "against_tight", "wall_s", "work",
+    fields = ["mesh", "run", "name", "particles", "qu_over_c", "qu_high", "definition", "tangent_over_c",
+              "against_tight", "wall_s", "work",
               "speedup", "stress_share", "assembly_share", "factorisation_share", "solve_share", "other_share", "status"]
     common.write_csv(os.path.join(a.out, "implicit.csv"), rows, fields)
-    lines = ["| mesh | run | q_u/c (tangent) | q_u/c (last converged) | against tight | wall s | work | speed-up |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| mesh | run | q_u/c | bracket to | ended by | tangent q_u/c | against tight | wall s | work | speed-up |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['mesh']} | {r['run']} | {r['qu_over_c']} | {r['qu_convergence_over_c']} | "
-                     f"{r['against_tight']} | {r['wall_s']} | {r['work']} | {r['speedup']} |")
+        lines.append(f"| {r['mesh']} | {r['run']} | {r['qu_over_c'][:6]} | {r['qu_high'][:6]} | {r['definition']} | "
+                     f"{r['tangent_over_c'][:6]} | {r['against_tight']} | {r['wall_s']} | {r['work']} | {r['speedup']} |")
     lines += ["", "Implicit time by phase (stress update with residuals, assembly, factorisation, solve, other):", ""]
     for r in rows:
         if r["run"].startswith("implicit"):

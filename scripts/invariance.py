@@ -3,15 +3,18 @@
 
     python3 scripts/invariance.py [--jobs 2] [--set key=value ...] [--out results/invariance]
 
-Runs the default case and, at the same settings, what must give the same
-answer: 1 kPa steps instead of 2, a dimensionally identical footing (c = 50
-kPa, E = 100 MPa, rho = 1500 kg/m3, 1 kPa steps), the same Gmsh mesh (0.5 m
-quads) numbered two ways (MSH 4.1 ASCII and 2.2 binary), and gravity
-perturbed by a relative 1e-13 to 6e-13 (rounding). Then the default case at
-a ten times tighter tolerance, the answer the others should have. Prints
-each run and the spread of q_u/c over the runs at the default settings: the
-error bar of a q_u quoted at them. --set applies to every run (to compare
-settings: --set solver.criterion=total).
+Runs the default case (0.5 m quads, large deformation, self-weight) by both
+schemes, and beside it what must give the same answer:
+- 1, 2 and 4 kPa steps;
+- the footing made dimensionally identical: c = 50 kPa, E = 100 MPa and
+  density 900 kg/m3 (E/c and gamma B/c as the default's), in 1 and 2 kPa
+  steps (2 and 4 kPa of the default's);
+- one Gmsh mesh numbered two ways (MSH 4.1 ASCII and MSH 2.2 binary);
+- gravity perturbed by a relative 1e-13 to 3e-13 (rounding);
+- ten times tighter tolerances.
+Each q_u is mpm's one reading (src/solver/limit.rs), with its bracket.
+Prints the table and, per scheme and over both, the spread: the error bar
+of a q_u quoted at these settings. --set applies to every run.
 """
 import argparse
 import os
@@ -24,12 +27,18 @@ common.ensure_venv()
 import make_meshes  # noqa: E402
 
 G = 9.81
+SCALED = ["materials.0.cohesion=50e3", "materials.0.E=100e6", "materials.0.density=900", "load.max=350e3"]
+TIGHT = {
+    "explicit": ["solver.force_tolerance=0.001", "solver.energy_tolerance=0.001"],
+    "implicit": ["solver.newton_tolerance=1e-9", "ultimate.bracket=1e-4"],
+}
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--set", action="append", default=[], help="an override for every run, key=value")
+    ap.add_argument("--schemes", nargs="+", default=["explicit", "implicit"], choices=["explicit", "implicit"])
     ap.add_argument("--out", default=os.path.join(common.ROOT, "results", "invariance"))
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -41,39 +50,55 @@ def main():
     m22 = make_meshes.make("quad", 0.5, os.path.join(meshes, "22"), "2.2", True)
     off = ["output.particles=false", "output.grid=false"] + a.set
     fig6 = os.path.join(common.ROOT, "cases", "footing-fig6-quad-0.5.toml")
-    runs = [
-        ("default", None, []),
+    variants = [
+        ("default, 2 kPa steps", None, []),
         ("1 kPa steps", None, ["load.increment=1e3"]),
-        ("scaled footing: c 50 kPa, E 100 MPa, rho 1500, 1 kPa steps", None,
-         ["materials.0.cohesion=50e3", "materials.0.E=100e6", "materials.0.density=1500", "load.increment=1e3",
-          "load.max=350e3"]),
+        ("4 kPa steps", None, ["load.increment=4e3"]),
+        ("identical footing (c 50 kPa), 1 kPa steps", None, SCALED + ["load.increment=1e3"]),
+        ("identical footing (c 50 kPa), 2 kPa steps", None, SCALED + ["load.increment=2e3"]),
         ("Gmsh 0.5 m quads, MSH 4.1 ASCII", fig6, [f"mesh.file={os.path.abspath(m41)}"]),
         ("Gmsh 0.5 m quads, MSH 2.2 binary", fig6, [f"mesh.file={os.path.abspath(m22)}"]),
     ]
-    for k in range(1, 7):
+    for k in range(1, 4):
         eps = (-1) ** k * 1e-13 * k
-        runs.append((f"gravity x (1 {eps:+.0e})", None, [f"gravity.g={G * (1 + eps)!r}"]))
-    runs.append(("default, tolerance / 10", None, ["solver.force_tolerance=0.001", "solver.energy_tolerance=0.001"]))
-    specs = [(f"run{k}", a.out, case, off + sets) for k, (_, case, sets) in enumerate(runs)]
+        variants.append((f"gravity x (1 {eps:+.0e})", None, [f"gravity.g={G * (1 + eps)!r}"]))
+    specs, index = [], []
+    for scheme in a.schemes:
+        for label, case, sets in variants + [("tighter tolerance", None, TIGHT[scheme])]:
+            name = f"{scheme}-{len(index)}"
+            specs.append((name, a.out, case, off + [f"solver.scheme={scheme}"] + sets))
+            index.append((scheme, label))
     results = common.run_all(a.jobs, specs)
+    rows = []
     print()
-    print("| run | q_u/c (tangent) | q_u/c (convergence) | load steps | time steps | wall s |")
-    print("| --- | --- | --- | --- | --- | --- |")
-    qs = []
-    for (label, _, _), r in zip(runs, results):
-        q, qc = r.get("qu_over_c"), r.get("qu_convergence_over_c")
-        fmt = lambda v: f"{v:.3f}" if v else "none"
-        print(f"| {label} | {fmt(q)} | {fmt(qc)} | {r.get('load_steps', '')} | {r.get('time_steps', 0):,} | "
-              f"{r.get('wall_seconds', 0):.1f} |")
-        if q and not label.startswith("default, tolerance"):
-            qs.append(q)
-    tight = results[-1].get("qu_over_c")
-    spread = 100 * (max(qs) - min(qs)) / min(qs)
+    print("| scheme | run | q_u/c | bracket to | ended by | tangent q_u/c | load steps | work | wall s |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for (scheme, label), r in zip(index, results):
+        d = common.describe(r)
+        work = f"{r.get('time_steps', 0):,} steps" if scheme == "explicit" else f"{r.get('newton_iterations', 0)} iterations"
+        print(f"| {scheme} | {label} | {d['qu_over_c'][:6] or 'none'} | {d['qu_high'][:6]} | {d['definition']} | "
+              f"{d['tangent_over_c'][:6]} | {r.get('load_steps', '')} | {work} | {r['wall']:.1f} |")
+        rows.append({"scheme": scheme, "run": label, **d})
+    common.write_csv(os.path.join(a.out, "invariance.csv"), rows,
+                     ["scheme", "run", "name", "qu_over_c", "qu_high", "definition", "tangent_over_c", "error",
+                      "wall_s", "time_steps", "status"])
     print()
-    print(f"q_u/c over the {len(qs)} runs at these settings: {min(qs):.3f} to {max(qs):.3f}, a spread of {spread:.2f}%")
-    if tight:
-        far = max(abs(q / tight - 1) for q in qs) * 100
-        print(f"at a ten times tighter tolerance: {tight:.3f}; the runs are within {far:.2f}% of it")
+    every = []
+    for scheme in a.schemes:
+        qs = [common.answer(r) for (s, label), r in zip(index, results) if s == scheme and label != "tighter tolerance"]
+        qs = [q for q in qs if q]
+        if len(qs) < 2:
+            print(f"{scheme}: too few answers")
+            continue
+        every += qs
+        tight = next((common.answer(r) for (s, label), r in zip(index, results)
+                      if s == scheme and label == "tighter tolerance"), None)
+        line = f"{scheme}: q_u/c {min(qs):.4f} to {max(qs):.4f} over {len(qs)} runs, a spread of {100 * (max(qs) / min(qs) - 1):.2f}%"
+        if tight:
+            line += f"; tighter: {tight:.4f}, the runs within {100 * max(abs(q / tight - 1) for q in qs):.2f}% of it"
+        print(line)
+    if every:
+        print(f"both schemes: {min(every):.4f} to {max(every):.4f}, a spread of {100 * (max(every) / min(every) - 1):.2f}%")
 
 
 if __name__ == "__main__":

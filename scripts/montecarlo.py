@@ -7,15 +7,19 @@
 Each realisation k runs `mpm run CASE` with `[random_field]` on the case's
 first Tresca material (lognormal c about its cohesion, COV V, scale of
 fluctuation T in m or `inf`, Markov correlation) and seed S + k, implicit,
-20 kPa steps up to 50 c (so the strongest realisations collapse too), no
+steps of 0.2 c up to 50 c (c the mean strength; the collapse is bisected
+to 0.1% of the load, and the strongest realisations collapse too), no
 frames. The realisations are Dask tasks: on a LocalCluster
 of this machine's cores (one thread each) by default, or on the cluster at
 --scheduler (started with `dask scheduler` and `dask worker ADDRESS`).
 
 Writes DIR/montecarlo.csv, a row per realisation as it ends: seed,
-qu_over_c (N_c = q_u / mean c; the tangent q_u, or the last converged step
-where the tangent is not reached), settlement, newton_iterations, wall_s,
-status. A failed run stays in the table with its status. A rerun skips the
+qu_over_c (N_c = q_u / mean c, mpm's one q_u: src/solver/limit.rs),
+settlement, newton_iterations, wall_s, status. A failed run stays in the
+table with its status, and is counted: the statistics over the others
+would be biased towards the realisations that reached a collapse, so they
+are printed with a warning, and summary.json holds `failed` and
+`failed_seeds`. A rerun skips the
 seeds the table has. Then prints the mean and COV of N_c with 95%
 confidence intervals, writes them to DIR/summary.json, and draws
 DIR/histogram.png and DIR/convergence.png.
@@ -53,7 +57,7 @@ def realise(mpm, case, sets, seed):
             row["status"] = (r.stderr.strip().splitlines() or [f"exit {r.returncode}"])[-1]
             return row
         s = json.load(open(path))
-        q = s.get("qu_over_c") or s.get("qu_convergence_over_c")
+        q = common.answer(s)
         row.update(settlement_m=s.get("settlement_m", ""), newton_iterations=s.get("newton_iterations", ""))
         if r.returncode != 0 or not q:
             row["status"] = (r.stderr.strip().splitlines() or ["no ultimate load reached"])[-1]
@@ -137,7 +141,7 @@ def main():
     # case's own maximum would drop the strongest from the table, a bias);
     # the run ends at the collapse whatever the maximum
     sets = [f"random_field.group={group}", f"random_field.cov={a.cov}", f"load.max={50 * cohesion:g}",
-            f"random_field.theta=[{theta}, {theta}]", "solver.scheme=implicit", "load.increment=20e3",
+            f"random_field.theta=[{theta}, {theta}]", "solver.scheme=implicit", f"load.increment={0.2 * cohesion:g}",
             "output.particles=false", "output.grid=false"]
     table = os.path.join(a.out, "montecarlo.csv")
     done = {}
@@ -180,17 +184,21 @@ def main():
     wall = time.perf_counter() - start
     rows = [done[s] for s in sorted(done) if a.seed <= s < a.seed + a.n]
     values = [float(r["qu_over_c"]) for r in rows if r["status"] == "ok" and r["qu_over_c"]]
-    failed = sum(1 for r in rows if r["status"] != "ok")
+    failed_seeds = [int(r["seed"]) for r in rows if r["status"] != "ok"]
+    failed = len(failed_seeds)
     if not values:
         sys.exit(f"no realisation reached an ultimate load ({failed} failed)")
     st = statistics(values)
-    st.update(cov_c=a.cov, theta_m=theta, failed=failed, wall_s=wall, case=a.case,
+    st.update(cov_c=a.cov, theta_m=theta, failed=failed, failed_seeds=failed_seeds, wall_s=wall, case=a.case,
               run_s_mean=sum(float(r["wall_s"]) for r in rows) / len(rows))
     json.dump(st, open(os.path.join(a.out, "summary.json"), "w"), indent=2)
     title = f"{a.case}: COV {a.cov}, θ = {theta} m, {st['n']} realisations"
     plots(values, a.out, title)
     print(f"mean N_c = {st['mean_nc']:.4f}  (95%: {st['mean_nc_ci95'][0]:.4f} to {st['mean_nc_ci95'][1]:.4f})")
     print(f"COV N_c  = {st['cov_nc']:.4f}  (95%: {st['cov_nc_ci95'][0]:.4f} to {st['cov_nc_ci95'][1]:.4f})")
+    if failed:
+        print(f"WARNING: {failed} of {len(rows)} realisations reached no collapse (seeds {failed_seeds[:10]}"
+              f"{' ...' if failed > 10 else ''}): the statistics over the other {st['n']} leave them out, and are biased")
     print(f"{failed} failed; {wall:.1f} s wall for {len(seeds)} new runs; wrote {a.out}")
 
 

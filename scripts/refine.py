@@ -4,8 +4,9 @@
     python3 scripts/refine.py                          # 1.0 0.5 0.25 0.2 0.1 m, quads and triangles
     python3 scripts/refine.py --sizes 1.0 0.5 --jobs 2 # the short version CI runs
     python3 scripts/refine.py --no-evs --mode small --ppc 1 --cells tri
-    python3 scripts/refine.py --mode small --weightless --scheme implicit --sizes 1.0 0.5 0.2 0.1 0.05 0.025 \
-        --set load.increment=20e3 --tight --out results/refine-small   # the problem whose answer is pi + 2
+    python3 scripts/refine.py --mode small --weightless --scheme implicit --sizes 1.0 0.5 0.25 0.2 0.1 0.05 0.025 \
+        --tri-sizes 1.0 0.5 0.25 0.2 0.1 0.05 --set load.increment=20e3 --tight --out results/refine-small
+                                                       # the problem whose answer is pi + 2
 
 The answer read is mpm's one q_u (src/solver/limit.rs): the limit load
 with its bracket; the table has the benchmark's tangent q_u beside it.
@@ -36,6 +37,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", type=float, nargs="+", default=[1.0, 0.5, 0.25, 0.2, 0.1])
     ap.add_argument("--cells", nargs="+", default=["quad", "tri"], choices=["quad", "tri"])
+    ap.add_argument("--tri-sizes", type=float, nargs="+", default=None, help="sizes for triangles, if not --sizes")
     ap.add_argument("--ppc", type=int, default=4)
     ap.add_argument("--mode", default="large", choices=["large", "small"])
     ap.add_argument("--no-evs", action="store_true")
@@ -55,7 +57,7 @@ def main():
     os.makedirs(mesh_dir, exist_ok=True)
     specs, meta = [], []
     for cells in a.cells:
-        for h in a.sizes:
+        for h in (a.tri_sizes if cells == "tri" and a.tri_sizes else a.sizes):
             name = f"{cells}-{h:g}"
             try:
                 path = make_meshes.make(cells, h, mesh_dir)

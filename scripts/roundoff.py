@@ -45,18 +45,18 @@ def main():
             specs.append((f"tol{tol}-{k}", a.out, None, sets))
     results = common.run_all(a.jobs, specs)
     print()
-    print("| tolerance | runs | q_u/c (tangent) min | max | spread | q_u/c (convergence) min | max | time steps (mean) |")
+    print("| tolerance | runs | q_u/c min | max | spread | tangent q_u/c min | max | time steps (mean) |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for tol in ("0.01", "0.001"):
         rs = [r for r in results if r["name"].startswith(f"tol{tol}-")]
         qs = [r["qu_over_c"] for r in rs if r.get("qu_over_c")]
-        qc = [r["qu_convergence_over_c"] for r in rs if r.get("qu_convergence_over_c")]
+        qc = [r["qu_tangent_over_c"] for r in rs if r.get("qu_tangent_over_c")]
         steps = statistics.mean(r.get("time_steps", 0) for r in rs)
         if not qs:
             print(f"| {tol} | {len(rs)} | no ultimate load reached | | | | | |")
             continue
         spread = 100 * (max(qs) - min(qs)) / min(qs)
-        print(f"| {tol} | {len(qs)} | {min(qs):.2f} | {max(qs):.2f} | {spread:.1f}% | {min(qc):.2f} | {max(qc):.2f} | {steps:,.0f} |")
+        print(f"| {tol} | {len(qs)} | {min(qs):.4f} | {max(qs):.4f} | {spread:.2f}% | {min(qc):.4f} | {max(qc):.4f} | {steps:,.0f} |")
 
 
 if __name__ == "__main__":

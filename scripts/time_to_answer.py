@@ -4,7 +4,7 @@
     python3 scripts/time_to_answer.py [--out results/time_to_answer]
 
 Prints a table: q_u/c, load steps, time steps and wall time of each run, and
-the share of the time steps spent after the tangent collapse.
+the share of the time steps spent after the collapse.
 """
 import argparse
 import csv
@@ -46,7 +46,7 @@ def main():
             tag = f"{'fine' if msets else 'default'}-{k}"
             r = common.run(tag, a.out, None, msets + sets + off, threads=0)
             q = r.get("qu_over_c")
-            share = after_collapse(r["out"], r["qu_tangent_kpa"]) if q else 0.0
+            share = after_collapse(r["out"], r["qu_kpa"]) if q else 0.0
             print(f"| {mesh if k == 0 else ''} | {name} | {q:.2f} | {r['load_steps']} | {r['time_steps']:,} | {r['wall']:.1f} | {100 * share:.0f}% |", flush=True)
 
 

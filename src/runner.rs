@@ -223,12 +223,7 @@ impl Job<'_> {
             }
         }
         .map_err(output_error(&opts.out))?;
-        let ultimate = limit::ultimate(
-            &records,
-            Some(&stop),
-            loading.driven,
-            case.reading(),
-        );
+        let ultimate = limit::ultimate(&records, Some(&stop), loading.driven, case.reading());
         let thrust = case
             .reference
             .zip(soil)
@@ -250,9 +245,8 @@ impl Job<'_> {
         let footing = case.reference.is_none_or(|r| r.qu_over_c().is_some());
         let qu_over_c = over_c(ultimate.limit).filter(|_| footing);
         let kpa = |q: Option<f64>| q.map(|q| q / 1e3);
-        let bracket = |f: &dyn Fn(f64) -> Option<f64>| {
-            ultimate.bracket.map(|b| b.map(|q| q.and_then(f)))
-        };
+        let bracket =
+            |f: &dyn Fn(f64) -> Option<f64>| ultimate.bracket.map(|b| b.map(|q| q.and_then(f)));
         let compute = (wall - folder.write_seconds).max(1e-9);
         let steps = solver.steps;
         let summary = Summary {

@@ -15,14 +15,15 @@ mod common;
 fn table(out: &Path) -> Vec<std::collections::HashMap<String, String>> {
     let text = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
     let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(String::from)
-        .collect();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
     lines
-        .map(|l| header.iter().cloned().zip(l.split(',').map(String::from)).collect())
+        .map(|l| {
+            header
+                .iter()
+                .cloned()
+                .zip(l.split(',').map(String::from))
+                .collect()
+        })
         .collect()
 }
 
@@ -121,8 +122,15 @@ fn a_plunge_then_stiffening_is_the_collapse_and_both_schemes_read_it() {
     let (e, i) = (go("explicit"), go("implicit"));
     // explicit finds equilibrium after the plunge, and goes on
     assert_eq!(e.qu_definition, Some(Definition::RunAway));
-    assert!(matches!(e.stop, StopReason::Collapse { .. }), "{:?}", e.stop);
-    let after = e.after_run_away.as_ref().expect("the load after the plunge");
+    assert!(
+        matches!(e.stop, StopReason::Collapse { .. }),
+        "{:?}",
+        e.stop
+    );
+    let after = e
+        .after_run_away
+        .as_ref()
+        .expect("the load after the plunge");
     let [lo, hi] = e.qu_bracket.unwrap().map(Option::unwrap);
     assert!(after.over_c.unwrap() > hi && after.settlement_m > 0.15);
     assert!(hi - lo <= 1e-3 * hi * (1.0 + 1e-9), "[{lo}, {hi}]");

@@ -43,7 +43,7 @@ pub struct RunFolder {
     pub write_seconds: f64,
 }
 
-pub const CSV_HEADER: &str = "load_step,pressure_kpa,q_over_c,settlement_m,converged,time_steps,force_error,energy_error,newton_iterations,cuts,residuals\n";
+pub const CSV_HEADER: &str = "load_step,pressure_kpa,q_over_c,settlement_m,converged,time_steps,force_error,energy_error,newton_iterations,cuts,residuals,footing_settlement_m,loaded_width_m,heave_m\n";
 
 /// An earlier run's frames and body table in a reused folder: a shorter
 /// run would leave the longer one's later frames beside its own, and a
@@ -392,8 +392,9 @@ impl RunFolder {
     pub fn record(&mut self, view: &View, r: &StepRecord) -> io::Result<()> {
         // the residuals as one field, space separated
         let residuals: Vec<String> = r.residuals.iter().map(|x| format!("{x:.3e}")).collect();
+        let maybe = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x}"));
         self.rows.push_str(&format!(
-            "{},{},{},{},{},{},{:e},{:e},{},{},{}\n",
+            "{},{},{},{},{},{},{:e},{:e},{},{},{},{},{},{}\n",
             r.load_step,
             r.pressure / 1e3,
             r.pressure / self.cohesion,
@@ -404,7 +405,10 @@ impl RunFolder {
             r.energy_error,
             r.newton_iterations,
             r.cuts,
-            residuals.join(" ")
+            residuals.join(" "),
+            maybe(r.footing_settlement),
+            maybe(r.loaded_width),
+            r.heave
         ));
         self.write_csv()?;
         let bodies = body_states(view, &self.frames.deformable);

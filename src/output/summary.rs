@@ -93,11 +93,10 @@ impl Summary {
         let mut s = String::new();
         let q =
             |kpa: Option<f64>| describe_load(kpa.map(|q| q * 1e3), self.cohesion, self.reference);
-        let at = |m: Option<f64>| m.map_or(String::new(), |s| format!(", at a settlement of {s:.4} m"));
+        let at =
+            |m: Option<f64>| m.map_or(String::new(), |s| format!(", at a settlement of {s:.4} m"));
         let displacement = self.control == "displacement";
-        let definition = self
-            .qu_definition
-            .map_or("not reached", |d| d.describe());
+        let definition = self.qu_definition.map_or("not reached", |d| d.describe());
         let bracket = match self.qu_bracket_kpa {
             Some([Some(_), Some(hi)]) => match self.cohesion {
                 Some(c) => format!(", bracket to q/c = {:.4}", hi * 1e3 / c),

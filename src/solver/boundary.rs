@@ -97,6 +97,55 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
         }
     }
 
+    /// The loaded surface's mean settlement (downward positive), each part
+    /// weighted by the force it carries: the settlement the load works
+    /// through. A driven or loaded body's travel; prescribed nodes'
+    /// settlement; None without a surface load.
+    pub fn footing_settlement(&self) -> Option<f64> {
+        if let Some(b) = self.bodies.driven() {
+            return Some(b.travel());
+        }
+        if !self.loads.prescribed.is_empty() {
+            return Some(self.loads.settlement);
+        }
+        let (mut work, mut force) = (0.0, 0.0);
+        for lp in &self.loads.points {
+            let f = lp.force[0].hypot(lp.force[1]);
+            work -= f * self.displacement[lp.particle as usize][1];
+            force += f;
+        }
+        for &n in &self.loads.loaded_nodes {
+            let f = self.loads.nodal[n as usize];
+            let f = f[0].hypot(f[1]);
+            work -= f * self.grid.u[n as usize][1];
+            force += f;
+        }
+        (force > 0.0).then(|| work / force)
+    }
+
+    /// The width the surface pressure acts over now, where particles carry
+    /// it: the span of their points, each standing for an equal part (in
+    /// large deformation it moves with the soil). None otherwise.
+    pub fn loaded_width(&self) -> Option<f64> {
+        let n = self.loads.points.len();
+        if n < 2 {
+            return None;
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for lp in &self.loads.points {
+            let x = self.particles.x[lp.particle as usize][0] + lp.offset[0];
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+        Some((hi - lo) * n as f64 / (n - 1) as f64)
+    }
+
+    /// The largest upward displacement of any particle since the stage
+    /// began, m: the heave beside a footing.
+    pub fn heave(&self) -> f64 {
+        self.displacement.iter().fold(0.0f64, |h, u| h.max(u[1]))
+    }
+
     /// The pressure the pushed-down nodes carry: the soil's push back up on
     /// them, F_ext - F_int vertically, over the loaded width, Pa.
     pub fn reaction_pressure(&self) -> f64 {

@@ -565,9 +565,8 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
         // a cell is too large to follow the particles through: converged,
         // but the loading cuts it where it can. Particles that do not move
         // (small strain) set no such limit.
-        let too_large = converged
-            && s.formulation.mode == Mode::Large
-            && !self.moves_less_than_half_a_cell(s);
+        let too_large =
+            converged && s.formulation.mode == Mode::Large && !self.moves_less_than_half_a_cell(s);
         let out = Equilibrium {
             converged,
             too_large,

@@ -147,7 +147,12 @@ fn load_control(
     let initial = first.settlement / first.pressure;
     let steep = |w: &[(usize, &StepRecord)], factor: f64| {
         let (a, b) = (w[0].1, w[1].1);
-        steeper(initial, b.pressure - a.pressure, b.settlement - a.settlement, factor)
+        steeper(
+            initial,
+            b.pressure - a.pressure,
+            b.settlement - a.settlement,
+            factor,
+        )
     };
     if let Some(w) = steps.windows(2).find(|w| steep(w, reading.tangent_factor)) {
         out.tangent = Some(w[1].1.pressure);
@@ -257,6 +262,9 @@ mod tests {
             newton_iterations: 0,
             cuts: 0,
             residuals: Vec::new(),
+            footing_settlement: None,
+            loaded_width: None,
+            heave: 0.0,
         }
     }
 

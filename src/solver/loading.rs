@@ -89,6 +89,12 @@ pub struct StepRecord {
     /// The relative residual before and after each Newton iteration of the
     /// attempt that is recorded.
     pub residuals: Vec<f64>,
+    /// The loaded surface's mean settlement ([`Solver::footing_settlement`]).
+    pub footing_settlement: Option<f64>,
+    /// The width the pressure acts over now ([`Solver::loaded_width`]).
+    pub loaded_width: Option<f64>,
+    /// The largest upward displacement of the soil.
+    pub heave: f64,
 }
 
 /// Why the loading ended.
@@ -230,9 +236,7 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         let start = s.settlement();
         // the cuts this step may still take: any, down to the floor; for a
         // collapse, only while it is wider than the bracket asked for
-        let halvable = l
-            .cutting
-            .filter(|c| k > 0 && 0.5 * step >= c.min_fraction);
+        let halvable = l.cutting.filter(|c| k > 0 && 0.5 * step >= c.min_fraction);
         let narrowing = halvable.filter(|c| (level - from).abs() > c.bracket * level.abs());
         let runaway = match (l.driven, initial, narrowing) {
             (Driven::Pressure, Some(i), Some(_)) => Some(l.runaway_factor * i * (level - from)),
@@ -324,6 +328,9 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             newton_iterations: if explicit { 0 } else { spent },
             cuts,
             residuals: driver.residuals().to_vec(),
+            footing_settlement: s.footing_settlement(),
+            loaded_width: s.loaded_width(),
+            heave: s.heave(),
         });
         let (eps_p, c) = (|| s.plastic_strain(), || s.strengths());
         let control = obs.load_step(&s.view(driver.node_velocity(), &eps_p, &c), &records)?;

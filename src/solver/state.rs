@@ -4,8 +4,8 @@
 
 use super::boundary::Loads;
 use super::layout::Layout;
-use super::problem::{Formulation, InitialStress, Problem};
 use super::par::{Shared, for_chunks};
+use super::problem::{Formulation, InitialStress, Problem};
 use super::{SetupError, SolveError, contact, evs, locate, moving_mesh, reorder};
 use crate::material::Material;
 use crate::mesh::Mesh;
