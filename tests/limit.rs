@@ -105,9 +105,10 @@ fn a_sharp_collapse_is_bracketed_by_the_step_with_no_equilibrium_in_both_schemes
 
 #[test]
 fn a_plunge_then_stiffening_is_the_collapse_and_both_schemes_read_it() {
-    // the default footing in large deformation, 4 kPa steps: it plunges
-    // 0.17 m at 5.30 c and the soil then carries up to 5.42 c; the stop
-    // waits two steps past the plunge
+    // the default footing in large deformation, 4 kPa steps: the curve
+    // turns at 5.28 c, and the explicit footing plunges 0.17 m a step
+    // later, after which the soil carries more; the run stops two steps
+    // past the turn
     let go = |scheme: &str| {
         let case = Case::default_case(&[
             format!("solver.scheme={scheme}"),
@@ -143,7 +144,7 @@ fn a_plunge_then_stiffening_is_the_collapse_and_both_schemes_read_it() {
         e.qu_definition,
         i.qu_definition
     );
-    assert!((5.28..5.32).contains(&qe), "q_u/c = {qe}, measured 5.30");
+    assert!((5.275..5.29).contains(&qe), "q_u/c = {qe}, measured 5.280");
 }
 
 #[test]

@@ -333,14 +333,12 @@ pub struct StopOptions {
 #[serde(default, deny_unknown_fields)]
 pub struct UltimateOptions {
     /// q_u (tangent) is the first pressure where ds/dq exceeds this many
-    /// times the first load step's slope.
+    /// times the first load step's slope; in large deformation the limit
+    /// load is where it does, bisected.
     pub tangent_factor: f64,
     /// Solve the first load step to 1e-4 of its increment, whatever the
     /// tolerance: the slope it gives is the reference.
     pub tight_reference: bool,
-    /// In large deformation, a load step whose ds/dq passes this many
-    /// times the first step's plunges: the collapse.
-    pub runaway_factor: f64,
     /// A step that fails or runs away is bisected until it is no wider
     /// than this share of its pressure: the limit load's bracket.
     pub bracket: f64,
@@ -351,7 +349,6 @@ impl Default for UltimateOptions {
         UltimateOptions {
             tangent_factor: crate::solver::limit::TANGENT_FACTOR,
             tight_reference: true,
-            runaway_factor: crate::solver::limit::RUNAWAY_FACTOR,
             bracket: DEFAULT_BRACKET,
         }
     }
@@ -366,7 +363,6 @@ impl Case {
     pub fn reading(&self) -> crate::solver::limit::Reading {
         crate::solver::limit::Reading {
             tangent_factor: self.ultimate.tangent_factor,
-            runaway_factor: self.ultimate.runaway_factor,
             large_deformation: self.solver.mode == Mode::Large,
         }
     }

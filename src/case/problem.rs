@@ -309,7 +309,7 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
                 grow_below: GROW_BELOW,
                 bracket: case.ultimate.bracket,
             }),
-            runaway_factor: case.ultimate.runaway_factor,
+            steep_factor: case.ultimate.tangent_factor,
         },
     })
 }

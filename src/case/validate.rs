@@ -348,15 +348,6 @@ impl Case {
                 ),
             );
         }
-        if !(self.ultimate.runaway_factor > 1.0 && self.ultimate.runaway_factor.is_finite()) {
-            return bad(
-                &key("ultimate", "runaway_factor"),
-                format!(
-                    "runaway_factor = {} must be above 1",
-                    self.ultimate.runaway_factor
-                ),
-            );
-        }
         if !(self.ultimate.bracket > 0.0 && self.ultimate.bracket < 1.0) {
             return bad(
                 &key("ultimate", "bracket"),

@@ -129,7 +129,7 @@ impl Summary {
         }
         if let Some(a) = &self.after_run_away {
             s.push_str(&format!(
-                "after the run-away the soil carried {} again, at a settlement of {:.4} m (not the limit: the footing had sunk in)\n",
+                "after the collapse began, the soil carried up to {} at a settlement of {:.4} m (large deformation: the footing sinks in; not the limit)\n",
                 q(Some(a.pressure_kpa)),
                 a.settlement_m
             ));
@@ -143,11 +143,11 @@ impl Summary {
         let stop = match &self.stop {
             StopReason::MaxLoad => "the maximum load was reached".to_string(),
             StopReason::NotConverged { pressure } => format!(
-                "the load step to {} kPa found no equilibrium, at its smallest cut",
+                "the load step to {} kPa found no equilibrium",
                 short(pressure / 1e3)
             ),
             StopReason::SettlementNotConverged { settlement } => format!(
-                "the settlement step to {} mm found no equilibrium, at its smallest cut",
+                "the settlement step to {} mm found no equilibrium",
                 short(settlement * 1e3)
             ),
             StopReason::Settlement { limit } => format!("the settlement passed {limit} m"),

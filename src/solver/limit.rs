@@ -8,16 +8,17 @@
 //!   its smallest cut: past the limit of a perfectly plastic solve there is
 //!   none, and before it every step converges, however steep.
 //! - In large deformation the soil under a sinking footing carries more
-//!   (it is pushed in, and it stiffens), and the curve has no limit: the
-//!   collapse is where the footing plunges, the first step whose ds/dq
-//!   passes `runaway_factor` times the elastic slope. What the soil carried
-//!   after it is reported beside the limit, not taken for it.
+//!   (it is pushed in and heaves), and the curve has no limit: the collapse
+//!   is where it turns, the first step whose ds/dq passes `tangent_factor`
+//!   times the elastic slope, the benchmark's criterion, bisected. What the
+//!   soil carried after it is reported beside the limit, not taken for it.
 //! - Either way, the step that passed the settlement stop.
 //!
-//! The loading bisects a step that fails or plunges down to the bracket
-//! tolerance ([`super::loading::Cutting`]), so the bracket is that narrow.
-//! Under displacement control the ultimate load is the reaction's plateau.
-//! The benchmark's tangent criterion is read beside it.
+//! The loading bisects a step that fails, or the first steep one, down to
+//! the bracket tolerance ([`super::loading::Cutting`]): the bracket is that
+//! narrow. Under displacement control the ultimate load is the reaction's
+//! plateau. The benchmark's tangent criterion, read at the steps as they
+//! came, stands beside it.
 
 use super::loading::{Control, Driven, StepRecord, StopReason};
 use serde::Serialize;
@@ -27,11 +28,9 @@ use serde::Serialize;
 pub struct Reading {
     /// The tangent ultimate load: where ds/dq first passes this many times
     /// the first load step's (under displacement control, where the
-    /// reaction's slope falls below its inverse).
+    /// reaction's slope falls below its inverse); in large deformation, the
+    /// collapse.
     pub tangent_factor: f64,
-    /// In large deformation, a step whose ds/dq passes this many times the
-    /// first step's plunges.
-    pub runaway_factor: f64,
     /// Particles move (large deformation): the curve may rise again after
     /// the collapse.
     pub large_deformation: bool,
@@ -40,18 +39,10 @@ pub struct Reading {
 /// The benchmark's slope ratio for the tangent ultimate load.
 pub const TANGENT_FACTOR: f64 = 100.0;
 
-/// A plunge's slope ratio. A footing sinking into Tresca clay under its
-/// self-weight settles ds/dq = 1 / gamma, about E / (gamma B) times its
-/// elastic slope: 8,700 times for the paper's footing, and 1,000 to 2,000
-/// on a 1 m mesh, which is stiffer; the yielding before it stays below
-/// 500 times (the tangent criterion's 100 falls inside that rise).
-pub const RUNAWAY_FACTOR: f64 = 1e3;
-
 impl Default for Reading {
     fn default() -> Self {
         Reading {
             tangent_factor: TANGENT_FACTOR,
-            runaway_factor: RUNAWAY_FACTOR,
             large_deformation: true,
         }
     }
@@ -69,7 +60,7 @@ pub fn steeper(initial: f64, dq: f64, ds: f64, factor: f64) -> bool {
 pub enum Definition {
     /// The next step found no equilibrium, at its smallest cut.
     NoEquilibrium,
-    /// The next step plunged (large deformation).
+    /// The next step was steep (large deformation): the collapse began.
     RunAway,
     /// The next step passed the settlement stop.
     SettlementLimit,
@@ -82,7 +73,7 @@ impl Definition {
     pub fn describe(self) -> &'static str {
         match self {
             Definition::NoEquilibrium => "the highest pressure in equilibrium: none past it",
-            Definition::RunAway => "the highest pressure in equilibrium before the footing plunged",
+            Definition::RunAway => "the highest pressure in equilibrium before the curve turned",
             Definition::SettlementLimit => "the highest pressure before the settlement stop",
             Definition::Plateau => "the reaction's plateau",
         }
@@ -103,7 +94,7 @@ pub struct Ultimate {
     /// The benchmark's tangent criterion, Pa, and the settlement there.
     pub tangent: Option<f64>,
     pub tangent_settlement: Option<f64>,
-    /// After the plunge, the highest pressure carried in equilibrium later
+    /// After the collapse, the highest pressure carried in equilibrium later
     /// and its settlement: the soil stiffening again in large deformation.
     pub after_run_away: Option<[f64; 2]>,
     /// The index in the records of the step that decided the collapse
@@ -160,7 +151,7 @@ fn load_control(
     }
     let last = steps.len() - 1;
     if reading.large_deformation
-        && let Some(n) = (1..=last).find(|&n| steep(&steps[n - 1..=n], reading.runaway_factor))
+        && let Some(n) = (1..=last).find(|&n| steep(&steps[n - 1..=n], reading.tangent_factor))
     {
         let ((_, a), (k, b)) = (steps[n - 1], steps[n]);
         out.limit = Some(a.pressure);
@@ -300,15 +291,20 @@ mod tests {
             p.push((1e3 * k as f64, s));
         }
         let r = curve(&p);
-        for large in [false, true] {
-            let u = read(&r, StopReason::NotConverged { pressure: 12e3 }, large);
-            assert_eq!(u.limit, Some(11e3));
-            assert_eq!(u.limit_settlement, Some(s));
-            assert_eq!(u.bracket, Some([Some(11e3), Some(12e3)]));
-            assert_eq!(u.definition, Some(Definition::NoEquilibrium));
-            assert_eq!(u.tangent, Some(9e3));
-            assert_eq!(u.tangent_settlement, Some(8e-3 + 0.2));
-        }
+        let u = load(&r, StopReason::NotConverged { pressure: 12e3 });
+        assert_eq!(u.limit, Some(11e3));
+        assert_eq!(u.limit_settlement, Some(s));
+        assert_eq!(u.bracket, Some([Some(11e3), Some(12e3)]));
+        assert_eq!(u.definition, Some(Definition::NoEquilibrium));
+        assert_eq!(u.tangent, Some(9e3));
+        assert_eq!(u.tangent_settlement, Some(8e-3 + 0.2));
+        // in large deformation the curve turned at 9 kPa: the collapse
+        // began there, whatever came after
+        let u = read(&r, StopReason::NotConverged { pressure: 12e3 }, true);
+        assert_eq!(u.limit, Some(8e3));
+        assert_eq!(u.bracket, Some([Some(8e3), Some(9e3)]));
+        assert_eq!(u.definition, Some(Definition::RunAway));
+        assert_eq!(u.after_run_away, Some([11e3, s]));
         // the run ended otherwise: no collapse was seen
         assert_eq!(load(&r, StopReason::MaxLoad).limit, None);
         assert_eq!(load(&r, StopReason::Interrupted).limit, None);
@@ -343,20 +339,21 @@ mod tests {
     }
 
     #[test]
-    fn a_plunge_followed_by_stiffening_is_the_collapse_and_is_reported() {
+    fn a_turn_followed_by_a_plunge_and_stiffening_is_the_collapse_and_is_reported() {
         let (r, c) = (plunge_and_stiffen(), 50e3);
         let u = read(&r, StopReason::NotConverged { pressure: 5.48 * c }, true);
+        // the curve turns at 5.28 (ds/dq 276 times the elastic slope), then
+        // the footing plunges 171 mm and the soil stiffens again
         assert_eq!(u.definition, Some(Definition::RunAway));
-        assert_eq!(u.limit, Some(264e3));
-        assert_eq!(u.limit_settlement, Some(10.6e-3));
-        assert_eq!(u.bracket, Some([Some(264e3), Some(5.32 * c)]));
-        assert_eq!(u.after_run_away, Some([5.44 * c, 0.1877]));
-        assert_eq!(u.decided_at, Some(133));
+        assert_eq!(u.limit, Some(262e3));
+        assert_eq!(u.bracket, Some([Some(262e3), Some(264e3)]));
         assert_eq!(u.tangent, Some(264e3));
+        assert_eq!(u.after_run_away, Some([5.44 * c, 0.1877]));
+        assert_eq!(u.decided_at, Some(132));
     }
 
     #[test]
-    fn a_smooth_plunge_is_read_where_its_slope_passes_the_factor() {
+    fn a_smooth_turn_is_read_where_its_slope_passes_the_factor() {
         // elastic at 1e-8 m/Pa, yielding at 50 then 500 times that, then
         // sinking at 1,500 times, as a coarse mesh's footing does
         let mut p = vec![];
@@ -366,10 +363,12 @@ mod tests {
             p.push((1e3 * k as f64, s));
         }
         let u = read(&curve(&p), StopReason::MaxLoad, true);
-        assert_eq!(u.limit, Some(30e3));
-        assert_eq!(u.bracket, Some([Some(30e3), Some(31e3)]));
+        assert_eq!(u.limit, Some(20e3));
+        assert_eq!(u.bracket, Some([Some(20e3), Some(21e3)]));
         assert_eq!(u.tangent, Some(21e3));
         assert_eq!(u.after_run_away, Some([40e3, s]));
+        // in small strain the run went on to its maximum: no limit
+        assert_eq!(load(&curve(&p), StopReason::MaxLoad).limit, None);
     }
 
     #[test]

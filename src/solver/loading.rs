@@ -37,10 +37,10 @@ pub struct Loading {
     pub tight_reference: bool,
     /// Cut a step that fails, runs away or is too large to follow.
     pub cutting: Option<Cutting>,
-    /// A load step whose ds/dq passes this many times the first step's
-    /// plunges ([`super::limit`]): in large deformation it is cut, to find
-    /// where; an explicit step gives up on equilibrium there.
-    pub runaway_factor: f64,
+    /// A load step whose ds/dq passes this many times the first step's is
+    /// steep ([`super::limit`]): in large deformation the first is cut, to
+    /// find where the collapse began.
+    pub steep_factor: f64,
 }
 
 /// Automatic step cutting. A load step that finds no equilibrium, or runs
@@ -199,6 +199,9 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
     }
 }
 
+/// An explicit step gives up at this many times the steep slope.
+const GIVE_UP: f64 = 10.0;
+
 /// The whole loading: self-weight, then pressure (or settlement) steps
 /// until the maximum, a step that finds no equilibrium at its smallest
 /// cut, the settlement limit, or the observer's stop. Only states in
@@ -218,8 +221,10 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     let (mut units, mut step) = (0.0f64, 1.0f64);
     let end = l.steps() as f64;
     let (mut k, mut spent, mut cuts) = (if l.gravity { 0 } else { 1 }, 0, 0);
-    // the elastic settlement per unit pressure, from the first load step
+    // the elastic settlement per unit pressure, from the first load step;
+    // whether a steep step was taken (the collapse has begun)
     let mut initial: Option<f64> = None;
+    let mut collapsed = false;
     while k == 0 || units < end {
         let target = (units + step).min(end);
         let level = target * l.increment.max(0.0);
@@ -237,9 +242,19 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         // the cuts this step may still take: any, down to the floor; for a
         // collapse, only while it is wider than the bracket asked for
         let halvable = l.cutting.filter(|c| k > 0 && 0.5 * step >= c.min_fraction);
-        let narrowing = halvable.filter(|c| (level - from).abs() > c.bracket * level.abs());
+        // in large deformation the collapse is decided at the first steep
+        // step: a failure past it ends the run, uncut
+        let large = s.formulation.mode == super::Mode::Large;
+        let narrowing = halvable
+            .filter(|c| (level - from).abs() > c.bracket * level.abs())
+            .filter(|_| !(collapsed && large));
+        // An explicit step may give up on equilibrium once it settles ten
+        // times as steeply: far past any yielding, the soil flows, and the
+        // step is cut. (Only time is saved: the step is judged below.)
         let runaway = match (l.driven, initial, narrowing) {
-            (Driven::Pressure, Some(i), Some(_)) => Some(l.runaway_factor * i * (level - from)),
+            (Driven::Pressure, Some(i), Some(_)) if !collapsed => {
+                Some(GIVE_UP * l.steep_factor * i * (level - from))
+            }
             _ => None,
         };
         let stage = match (k, l.driven) {
@@ -281,13 +296,13 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             }
             return Ok((records, StopReason::Interrupted));
         }
-        // A plunge is cut in large deformation, where it may be followed by
-        // the soil stiffening again; in small strain a steep step that
-        // converged is on the way to the limit, and taken.
-        let ran_away = r.ran_away
-            || (r.converged
-                && s.formulation.mode == super::Mode::Large
-                && runaway.is_some_and(|limit| s.settlement() - start > limit));
+        // The first steep step is cut in large deformation, to find where
+        // the collapse began (the soil may stiffen again after it); in small
+        // strain a steep step that converged is on the way to the limit.
+        let steep = r.converged
+            && matches!((l.driven, initial), (Driven::Pressure, Some(i))
+                if super::limit::steeper(i, level - from, s.settlement() - start, l.steep_factor));
+        let ran_away = r.ran_away || (steep && !collapsed && large);
         let cut = if ran_away || !r.converged {
             narrowing.is_some()
         } else {
@@ -317,6 +332,7 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         if k == 1 && pressure > 0.0 {
             initial = Some(settlement / pressure);
         }
+        collapsed |= steep;
         records.push(StepRecord {
             load_step: k,
             pressure,
