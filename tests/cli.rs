@@ -319,7 +319,15 @@ fn bench_prints_a_row_per_case_and_thread_count() {
 fn sigterm_stops_a_run_with_its_output_and_an_honest_summary() {
     let d = tmp("sigterm").join("o");
     let mut child = Command::new(env!("CARGO_BIN_EXE_mpm"))
-        .args(["run", "-q", "--set", "mesh.block.h=0.1", "--out"])
+        .args([
+            "run",
+            "-q",
+            "--set",
+            "mesh.block.h=0.25",
+            "--set",
+            "output.every=1",
+            "--out",
+        ])
         .arg(&d)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())

@@ -158,51 +158,31 @@ fn one_and_two_threads_give_the_same_bits() {
     }
 }
 
-/// q_u/c of a case by both schemes: explicit at force and energy tolerance
-/// `tolerance`, implicit at its default.
-fn both_schemes(sets: &[&str], name: &str, tolerance: f64) -> (f64, f64) {
-    let mut explicit: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    explicit.extend(["output.particles=false".into(), "output.grid=false".into()]);
-    let mut implicit = explicit.clone();
-    explicit.extend([
-        format!("solver.force_tolerance={tolerance}"),
-        format!("solver.energy_tolerance={tolerance}"),
-    ]);
-    explicit.push("solver.max_steps_per_load_step=200000".into());
-    implicit.push("solver.scheme=implicit".into());
-    let (e, _) = run_case(
-        &Case::default_case(&explicit).unwrap(),
-        &format!("{name}-explicit"),
-    );
-    let (i, _) = run_case(
-        &Case::default_case(&implicit).unwrap(),
-        &format!("{name}-implicit"),
-    );
-    (e.qu_over_c.unwrap(), i.qu_over_c.unwrap())
-}
-
+/// Both schemes on the paper's unstructured Gmsh triangles (Fig. 6), in
+/// large deformation with self-weight, 4 kPa steps, each run stopped two
+/// steps past the collapse: one q_u/c. (On finer meshes:
+/// scripts/implicit.py, which CI runs.)
 #[test]
-fn the_default_footing_collapses_at_the_explicit_load() {
-    // ten times tighter than the default tolerance
-    let (e, i) = both_schemes(&[], "default", 1e-3);
+fn gmsh_triangles_collapse_at_the_explicit_load() {
+    let file = common::root().join("cases/footing-fig6-tri.toml");
+    let q = |scheme: &str| {
+        let sets = [
+            format!("solver.scheme={scheme}"),
+            "load.increment=4e3".into(),
+            "stop.steps_after_collapse=2".into(),
+            "output.particles=false".into(),
+            "output.grid=false".into(),
+        ];
+        let case = Case::read(&file, &sets).unwrap();
+        let (s, _) = run_case(&case, &format!("tri-{scheme}"));
+        assert_eq!(s.cell_type, "tri3");
+        s.qu_over_c.expect("a collapse")
+    };
+    let (e, i) = (q("explicit"), q("implicit"));
+    // measured 5.460 and 5.470: two brackets of 0.1% apart
     assert!(
-        (i / e - 1.0).abs() < 0.005,
+        (i / e - 1.0).abs() < 3e-3,
         "implicit q_u/c {i} against explicit {e}"
     );
-    eprintln!("default: explicit {e:.4}, implicit {i:.4}");
-}
-
-#[test]
-fn gmsh_quads_of_0_2_m_collapse_at_the_explicit_load() {
-    let mesh = common::root().join("meshes/footing-quad-0.2.msh");
-    let set = format!("mesh.file={}", mesh.display());
-    // explicit at its default tolerance: ten times tighter moves the
-    // default footing's q_u by under 0.2% (scripts/invariance.py), and costs
-    // minutes here; scripts/implicit.py compares at the tight one
-    let (e, i) = both_schemes(&[&set], "quad-0.2", 1e-2);
-    assert!(
-        (i / e - 1.0).abs() < 0.005,
-        "implicit q_u/c {i} against explicit {e}"
-    );
-    eprintln!("0.2 m quads: explicit {e:.4}, implicit {i:.4}");
+    assert!((5.44..5.49).contains(&e), "explicit q_u/c {e}");
 }

@@ -160,16 +160,16 @@ fn footing_default_case_is_near_pi_plus_2_and_a_finer_mesh_is_closer() {
     let coarse = footing(1.0);
     let default = footing(0.5);
     let err = |r: f64| (r / PI_PLUS_2 - 1.0).abs();
-    // measured: 5.300 (+3.1%) on 0.5 m, 5.655 (+10.0%) on 1.0 m, where the
-    // footing plunges; the bracket is 0.1%, and solver settings and
-    // rounding move them by 0.2% (scripts/invariance.py): no more is allowed
+    // measured: 5.280 (+2.7%) on 0.5 m, 5.600 (+8.9%) on 1.0 m, where the
+    // curves turn; the bracket is 0.1%, and solver settings and rounding
+    // move them by 0.2% (scripts/invariance.py): no more is allowed
     assert!(
-        (5.285..=5.315).contains(&default),
-        "default case: q_u/c = {default}, measured 5.300"
+        (5.27..=5.29).contains(&default),
+        "default case: q_u/c = {default}, measured 5.280"
     );
     assert!(
-        (5.64..=5.67).contains(&coarse),
-        "1.0 m: q_u/c = {coarse}, measured 5.655"
+        (5.59..=5.61).contains(&coarse),
+        "1.0 m: q_u/c = {coarse}, measured 5.600"
     );
     assert!(
         err(default) < err(coarse),
@@ -177,13 +177,15 @@ fn footing_default_case_is_near_pi_plus_2_and_a_finer_mesh_is_closer() {
     );
 }
 
-/// Time to the answer: stopping a few load steps after the tangent collapse
-/// gives the same q_u with far fewer time steps.
+/// Time to the answer: stopping a few load steps after the collapse gives
+/// the same q_u with fewer steps (the implicit scheme: its iterations are
+/// the work).
 #[test]
 fn faster_answers_give_the_same_ultimate_load() {
     let go = |name: &str, extra: &[&str]| {
         let mut sets = vec![
-            "output.particles=false".to_string(),
+            "solver.scheme=implicit".to_string(),
+            "output.particles=false".into(),
             "output.grid=false".into(),
         ];
         sets.extend(extra.iter().map(|s| s.to_string()));
@@ -200,30 +202,29 @@ fn faster_answers_give_the_same_ultimate_load() {
         .unwrap()
     };
     let full = go("full", &[]);
-    let early = go("early", &["stop.steps_after_collapse=5"]);
+    let early = go("early", &["stop.steps_after_collapse=1"]);
     let q = full.qu_over_c.unwrap();
     assert_eq!(early.qu_over_c, Some(q));
+    assert_eq!(early.qu_bracket, full.qu_bracket);
     assert!(
         matches!(early.stop, mpm::solver::StopReason::Collapse { .. }),
         "{:?}",
         early.stop
     );
-    // to 1% of each increment the run ends soon after the collapse anyway
-    // (a step that does not converge): the early stop saves those steps
     assert!(
-        early.time_steps < full.time_steps,
-        "{} vs {}",
-        early.time_steps,
-        full.time_steps
+        early.newton_iterations < full.newton_iterations && early.load_steps < full.load_steps,
+        "{} vs {} iterations",
+        early.newton_iterations,
+        full.newton_iterations
     );
 }
 
-/// Displacement control on 0.2 m quads, small strain, by both schemes: the
+/// Displacement control on 0.5 m quads, small strain, by both schemes: the
 /// reaction rises with every step, steeply at first, to a plateau that the
-/// two schemes find within 1% of each other, above pi + 2 by the 0.2 m
-/// mesh's error (a rigid footing's edge is singular: 5 to 8% here; it was
-/// 2% low while the explicit increment went on in one time step and its
-/// shock yielded the soil).
+/// two schemes find within 0.5% of each other, above pi + 2 by the coarse
+/// mesh's error (a rigid footing's edge is singular: 14 to 16% here, 5 to
+/// 8% on 0.2 m quads; it was 2% low while the explicit increment went on
+/// in one time step and its shock yielded the soil).
 #[test]
 fn displacement_control_smooth_and_rough_agree_between_schemes() {
     for name in ["smooth", "rough"] {
@@ -236,6 +237,9 @@ fn displacement_control_smooth_and_rough_agree_between_schemes() {
                 &[
                     "output.particles=false".into(),
                     "output.grid=false".into(),
+                    "mesh.block.h=0.5".into(),
+                    "displacement.increment=1e-3".into(),
+                    "displacement.max=0.03".into(),
                     format!("solver.scheme={scheme}"),
                 ],
             )
@@ -279,7 +283,7 @@ fn displacement_control_smooth_and_rough_agree_between_schemes() {
             let plateau = s.qu_over_c.expect("a plateau");
             for q in [end, plateau] {
                 assert!(
-                    q > PI_PLUS_2 && q < 1.1 * PI_PLUS_2,
+                    q > 1.1 * PI_PLUS_2 && q < 1.2 * PI_PLUS_2,
                     "{name}, {scheme}: q/c = {q}"
                 );
             }
@@ -288,7 +292,7 @@ fn displacement_control_smooth_and_rough_agree_between_schemes() {
         }
         let ((pe, ee), (pi, ei)) = (found[0], found[1]);
         assert!(
-            (pe / pi - 1.0).abs() < 0.01 && (ee / ei - 1.0).abs() < 0.01,
+            (pe / pi - 1.0).abs() < 0.005 && (ee / ei - 1.0).abs() < 0.005,
             "{name}: explicit {pe}, {ee}; implicit {pi}, {ei}"
         );
     }

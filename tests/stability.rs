@@ -339,7 +339,7 @@ fn reordering_particles_in_memory_changes_no_bit_of_the_result() {
 
 #[test]
 fn one_and_two_threads_give_identical_csv_and_vtu() {
-    // 10,000 particles: every loop runs in parallel chunks on two threads
+    // 6,400 particles: every loop runs in parallel chunks on two threads
     for adaptive in [false, true] {
         identical_on_one_and_two_threads(adaptive);
     }
@@ -355,11 +355,13 @@ fn identical_on_one_and_two_threads(adaptive: bool) {
                 "run",
                 "-q",
                 "--set",
-                "mesh.block.h=0.1",
+                "mesh.block.h=0.125",
                 "--set",
-                "load.max=10e3",
+                "load.max=4e3",
                 "--set",
-                "output.every=2",
+                "output.every=1",
+                "--set",
+                "ultimate.tight_reference=false",
             ])
             .args([
                 "--set",

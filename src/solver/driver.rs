@@ -205,7 +205,12 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
                 // load, and its work is the increment's (or, on the first
                 // step, the reaction itself)
                 let r = (s.reaction_pressure() * s.loads.width).abs();
-                let f = if reference > 0.0 { reference } else { r };
+                // a body pulled off the soil carries nothing: the soil's own
+                // load is then the scale
+                let f = [reference, r, e.f_ext_norm]
+                    .into_iter()
+                    .find(|&f| f > 0.0)
+                    .unwrap_or(0.0);
                 let ds = match stage {
                     Stage::Settlement { from, to, .. } => (to - from).abs(),
                     _ => 0.0,
