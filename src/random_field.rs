@@ -6,13 +6,21 @@
 //! The standard Gaussian field G is generated exactly on a regular grid by
 //! circulant embedding (Dietrich & Newsam 1997): the covariance on a grid
 //! twice the size, wrapped periodically, is diagonalised by the 2D FFT, and
-//! G = Re FFT(sqrt(lambda / M) eps) with eps complex standard normal. Each
-//! particle takes the mean of G over the grid points in its square (side
-//! sqrt(V_p), the grid spacing half the smallest side), so a particle's value
-//! is a local average, as an element's is in the RFEM; then
-//! c_p = exp(mu_ln + sigma_ln G_p), sigma_ln^2 = ln(1 + v^2),
+//! G = Re FFT(sqrt(lambda / M) eps) with eps complex standard normal. The
+//! grid is fixed in space: points at multiples of the spacing (a sixteenth
+//! of the shortest scale of fluctuation unless the case sets it) over the
+//! material's extent, so a seed gives the same soil on any mesh of it.
+//! Each particle takes the mean of G over the grid points in its square
+//! (side sqrt(V_p)), or the nearest point's value where its square holds
+//! none, so a particle's value is a local average, as an element's is in
+//! the RFEM; then c_p = exp(mu_ln + sigma_ln G_p), sigma_ln^2 = ln(1 + v^2),
 //! mu_ln = ln(mean) - sigma_ln^2 / 2. The generation is serial and seeded,
 //! so a seed gives the same field on any thread count.
+//!
+//! Where the scales of fluctuation are long against the grid, the embedded
+//! covariance has negative eigenvalues; set to zero they distort the
+//! field's covariance. The share they hold is reported, and past
+//! [`MAX_DISTORTION`] the field is refused.
 
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex;
@@ -48,6 +56,54 @@ pub struct Lognormal {
     pub theta: [f64; 2],
     pub correlation: Correlation,
     pub seed: u64,
+    /// The grid's spacing, m; None: [`default_spacing`].
+    pub spacing: Option<f64>,
+}
+
+/// The grid resolves the shortest scale of fluctuation in 16 spacings: a
+/// Markov field's correlation falls by 12% from one point to the next.
+pub fn default_spacing(theta: [f64; 2]) -> f64 {
+    theta
+        .iter()
+        .copied()
+        .filter(|t| t.is_finite())
+        .fold(f64::INFINITY, f64::min)
+        / 16.0
+}
+
+/// The share of the embedded covariance that clipping its negative
+/// eigenvalues may change before a field is refused: past it the field's
+/// variance and correlation are not what was asked.
+pub const MAX_DISTORTION: f64 = 0.01;
+
+/// Below this share the clipping is rounding, and not reported.
+pub const ROUNDING_DISTORTION: f64 = 1e-9;
+
+/// Why a field cannot be made as asked.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FieldError {
+    #[error(
+        "the scales of fluctuation are too long for the {nx} x {ny} point grid to embed: {:.1}% of its covariance is lost (at most {:.0}%); shorten theta, or use inf for a direction without variation",
+        100.0 * distortion,
+        100.0 * MAX_DISTORTION
+    )]
+    Distorted {
+        nx: usize,
+        ny: usize,
+        distortion: f64,
+    },
+    #[error(
+        "a grid of {nx} x {ny} points at a spacing of {spacing} m is too large (at most 2^22 points); set random_field.spacing larger"
+    )]
+    TooLarge { nx: usize, ny: usize, spacing: f64 },
+}
+
+/// A field's values per particle, and the share of its embedded covariance
+/// that was clipped (0 where none was).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Field {
+    pub factors: Vec<f64>,
+    pub distortion: f64,
 }
 
 /// SplitMix64: a small, well-known generator; the seed fixes every draw.
@@ -77,22 +133,30 @@ impl SplitMix {
 }
 
 /// A standard Gaussian field on `nx` x `ny` points spaced `d`, by circulant
-/// embedding; row-major (index i + nx j).
-pub fn gaussian_grid(nx: usize, ny: usize, d: f64, f: &Lognormal) -> Vec<f64> {
+/// embedding; row-major (index i + nx j); with the share of the embedded
+/// covariance clipped.
+pub fn gaussian_grid(
+    nx: usize,
+    ny: usize,
+    d: f64,
+    f: &Lognormal,
+) -> Result<(Vec<f64>, f64), FieldError> {
     let mut rng = SplitMix(f.seed);
     if f.theta[0].is_infinite() && f.theta[1].is_infinite() {
         // one value per realisation
         let (g, _) = rng.normals();
-        return vec![g; nx * ny];
+        return Ok((vec![g; nx * ny], 0.0));
+    }
+    if nx * ny > 1 << 22 {
+        return Err(FieldError::TooLarge { nx, ny, spacing: d });
     }
     // the embedding: at least twice the grid, grown (three times at most)
     // until the spectrum is non-negative to 1e-8 of its largest; what stays
-    // negative then (scales far beyond the grid) is set to zero, a small
-    // error in a nearly uniform field
+    // negative then is clipped, and its share measured
     let (mut mx, mut my) = (2 * nx.max(2), 2 * ny.max(2));
     let mut grown = 0;
     let mut planner = FftPlanner::<f64>::new();
-    let lambda = loop {
+    let (lambda, distortion) = loop {
         let mut c: Vec<Complex<f64>> = (0..mx * my)
             .map(|k| {
                 let (i, j) = (k % mx, k / mx);
@@ -103,13 +167,19 @@ pub fn gaussian_grid(nx: usize, ny: usize, d: f64, f: &Lognormal) -> Vec<f64> {
         fft2(&mut planner, &mut c, mx, my);
         let max = c.iter().map(|z| z.re).fold(0.0, f64::max);
         let min = c.iter().map(|z| z.re).fold(f64::INFINITY, f64::min);
-        if min >= -1e-8 * max || grown == 3 || mx * my > 1 << 22 {
-            break c.into_iter().map(|z| z.re.max(0.0)).collect::<Vec<f64>>();
+        if min >= -1e-8 * max || grown == 3 || 4 * mx * my > 1 << 24 {
+            let negative: f64 = c.iter().map(|z| (-z.re).max(0.0)).sum();
+            let total: f64 = c.iter().map(|z| z.re.abs()).sum();
+            let clipped = c.into_iter().map(|z| z.re.max(0.0)).collect::<Vec<f64>>();
+            break (clipped, negative / total);
         }
         mx *= 2;
         my *= 2;
         grown += 1;
     };
+    if distortion > MAX_DISTORTION {
+        return Err(FieldError::Distorted { nx, ny, distortion });
+    }
     let m = (mx * my) as f64;
     let mut z: Vec<Complex<f64>> = lambda
         .iter()
@@ -125,7 +195,7 @@ pub fn gaussian_grid(nx: usize, ny: usize, d: f64, f: &Lognormal) -> Vec<f64> {
             g.push(z[i + mx * j].re);
         }
     }
-    g
+    Ok((g, distortion))
 }
 
 /// In-place forward 2D FFT of a row-major `mx` x `my` array.
@@ -146,37 +216,64 @@ fn fft2(planner: &mut FftPlanner<f64>, a: &mut [Complex<f64>], mx: usize, my: us
 
 /// Per particle (positions `x`, volumes `volume`), its strength over the
 /// mean: exp(mu_ln + sigma_ln G_p) / mean, with G_p the field's mean over
-/// the particle's square.
-pub fn lognormal_factors(x: &[[f64; 2]], volume: &[f64], f: &Lognormal) -> Vec<f64> {
+/// the particle's square. The grid covers `extent` (the material's
+/// [[x_lo, y_lo], [x_hi, y_hi]]) at multiples of the spacing.
+pub fn lognormal_factors(
+    x: &[[f64; 2]],
+    volume: &[f64],
+    extent: [[f64; 2]; 2],
+    f: &Lognormal,
+) -> Result<Field, FieldError> {
     if x.is_empty() {
-        return Vec::new();
+        return Ok(Field {
+            factors: Vec::new(),
+            distortion: 0.0,
+        });
     }
-    let side = |v: f64| v.sqrt();
-    let d = 0.5
-        * volume
-            .iter()
-            .map(|&v| side(v))
-            .fold(f64::INFINITY, f64::min);
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for (p, &v) in x.iter().zip(volume) {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k] - 0.5 * side(v));
-            hi[k] = hi[k].max(p[k] + 0.5 * side(v));
-        }
-    }
-    let nx = ((hi[0] - lo[0]) / d).ceil() as usize + 1;
-    let ny = ((hi[1] - lo[1]) / d).ceil() as usize + 1;
-    let g = gaussian_grid(nx, ny, d, f);
+    let d = f.spacing.unwrap_or_else(|| default_spacing(f.theta));
+    let d = if d.is_finite() {
+        d
+    } else {
+        // no variation anywhere: one value; any grid will do
+        (extent[1][0] - extent[0][0])
+            .max(extent[1][1] - extent[0][1])
+            .max(1.0)
+    };
+    // a point at every multiple of d that the extent reaches, rounding aside
+    let snap = |v: f64, up: bool| {
+        let k = v / d;
+        let k = if (k - k.round()).abs() < 1e-6 {
+            k.round()
+        } else if up {
+            k.ceil()
+        } else {
+            k.floor()
+        };
+        k as i64
+    };
+    let (i0, j0) = (snap(extent[0][0], false), snap(extent[0][1], false));
+    let (i1, j1) = (snap(extent[1][0], true), snap(extent[1][1], true));
+    let (nx, ny) = ((i1 - i0 + 1) as usize, (j1 - j0 + 1) as usize);
+    let lo = [i0 as f64 * d, j0 as f64 * d];
+    let (g, distortion) = gaussian_grid(nx, ny, d, f)?;
     let s2 = (1.0 + f.cov * f.cov).ln();
     let (s, mu) = (s2.sqrt(), -0.5 * s2);
-    x.iter()
+    let factors = x
+        .iter()
         .zip(volume)
         .map(|(p, &v)| {
-            let a = 0.5 * side(v);
+            let a = 0.5 * v.sqrt();
+            // the points in the particle's square, or the nearest one
             let range = |k: usize, n: usize| {
-                let first = ((p[k] - a - lo[k]) / d).ceil().max(0.0) as usize;
-                let last = (((p[k] + a - lo[k]) / d).floor() as usize).min(n - 1);
-                first..=last.max(first)
+                let at = |t: f64| (t - lo[k]) / d;
+                let first = at(p[k] - a).ceil().max(0.0) as usize;
+                let last = (at(p[k] + a).floor().max(0.0) as usize).min(n - 1);
+                if first <= last {
+                    first..=last
+                } else {
+                    let near = (at(p[k]).round().max(0.0) as usize).min(n - 1);
+                    near..=near
+                }
             };
             let (mut sum, mut count) = (0.0, 0.0);
             for j in range(1, ny) {
@@ -187,7 +284,11 @@ pub fn lognormal_factors(x: &[[f64; 2]], volume: &[f64], f: &Lognormal) -> Vec<f
             }
             (mu + s * sum / count).exp()
         })
-        .collect()
+        .collect();
+    Ok(Field {
+        factors,
+        distortion,
+    })
 }
 
 #[cfg(test)]
@@ -200,6 +301,7 @@ mod tests {
             theta: [theta, theta],
             correlation,
             seed,
+            spacing: None,
         }
     }
 
@@ -215,7 +317,8 @@ mod tests {
             let (mut sum, mut sum2) = (0.0, 0.0);
             let mut lag = [0.0; 7];
             for seed in 0..runs {
-                let g = gaussian_grid(n, n, d, &f(seed));
+                let (g, lost) = gaussian_grid(n, n, d, &f(seed)).unwrap();
+                assert!(lost < 1e-12, "{lost}");
                 // one point per realisation for the mean and variance: independent draws
                 let v = g[n / 2 + n * (n / 2)];
                 sum += v;
@@ -262,12 +365,15 @@ mod tests {
             theta: [0.2, 0.1],
             correlation: Correlation::Markov,
             seed: 0,
+            spacing: Some(0.02),
         };
         let (mut sum, mut sum2, runs) = (0.0, 0.0, 1000);
         let x = [[0.5, 0.5], [0.6, 0.55]];
         let v = [1e-4, 1e-4];
+        let box1 = [[0.4, 0.4], [0.7, 0.7]];
+        let c = |f: &Lognormal| lognormal_factors(&x, &v, box1, f).unwrap().factors;
         for seed in 0..runs {
-            let c = lognormal_factors(&x, &v, &Lognormal { seed, ..f });
+            let c = c(&Lognormal { seed, ..f });
             sum += c[0];
             sum2 += c[0] * c[0];
         }
@@ -276,15 +382,9 @@ mod tests {
         let cov = (sum2 / r - mean * mean).sqrt() / mean;
         assert!((mean - 1.0).abs() < 4.0 * 0.3 / r.sqrt(), "mean {mean}");
         assert!((cov - 0.3).abs() < 0.03, "cov {cov}");
-        let again = lognormal_factors(&x, &v, &Lognormal { seed: 7, ..f });
-        assert_eq!(
-            again,
-            lognormal_factors(&x, &v, &Lognormal { seed: 7, ..f })
-        );
-        assert_ne!(
-            again,
-            lognormal_factors(&x, &v, &Lognormal { seed: 8, ..f })
-        );
+        let again = c(&Lognormal { seed: 7, ..f });
+        assert_eq!(again, c(&Lognormal { seed: 7, ..f }));
+        assert_ne!(again, c(&Lognormal { seed: 8, ..f }));
     }
 
     /// theta infinite: one value per realisation, the same at every particle.
@@ -292,7 +392,9 @@ mod tests {
     fn an_infinite_scale_gives_one_value_per_realisation() {
         let f = field(f64::INFINITY, Correlation::Markov, 3);
         let x: Vec<[f64; 2]> = (0..50).map(|i| [0.1 * i as f64, 0.05 * i as f64]).collect();
-        let c = lognormal_factors(&x, &vec![0.01; 50], &f);
+        let c = lognormal_factors(&x, &vec![0.01; 50], [[0.0, 0.0], [5.0, 2.5]], &f)
+            .unwrap()
+            .factors;
         assert!(c.iter().all(|&v| v == c[0]) && c[0] != 1.0);
     }
 
@@ -305,8 +407,11 @@ mod tests {
                 let c = lognormal_factors(
                     &[[2.0, 2.0]],
                     &[volume],
+                    [[1.4, 1.4], [2.6, 2.6]],
                     &field(0.2, Correlation::Markov, seed),
-                );
+                )
+                .unwrap()
+                .factors;
                 let l = c[0].ln();
                 s += l;
                 s2 += l * l;
@@ -319,5 +424,58 @@ mod tests {
             averaged < 0.3 * point,
             "ln c variance {averaged} over a 1 m square, {point} at a point"
         );
+    }
+
+    /// The grid is fixed in space: two meshes of one soil, their particles
+    /// in other places and of other sizes, see one field. A particle the
+    /// size of a grid square holds one point, and two meshes with a
+    /// particle there give it the same strength.
+    #[test]
+    fn a_seed_gives_the_same_soil_on_any_mesh() {
+        let f = field(1.0, Correlation::Markov, 11);
+        let d = default_spacing(f.theta);
+        let extent = [[0.0, 0.0], [5.0, 5.0]];
+        // mesh A: particles of side d at every other point; mesh B: at
+        // every third, and some of side 4 d between
+        let at = |i: usize, j: usize| [i as f64 * d, j as f64 * d];
+        let a: Vec<[f64; 2]> = (0..40).map(|k| at(2 * k, k)).collect();
+        let mut b: Vec<[f64; 2]> = (0..40).map(|k| at(2 * k, k)).collect();
+        b.extend((0..20).map(|k| at(3 * k + 1, 5)));
+        let va = vec![0.5 * d * d; a.len()];
+        let mut vb = vec![0.5 * d * d; 40];
+        vb.extend(vec![16.0 * d * d; 20]);
+        let fa = lognormal_factors(&a, &va, extent, &f).unwrap().factors;
+        let fb = lognormal_factors(&b, &vb, extent, &f).unwrap().factors;
+        assert_eq!(fa[..], fb[..40]);
+        assert!(fa.iter().any(|&c| (c - fa[0]).abs() > 1e-3));
+        // a larger extent moves the embedding, so the field differs: the
+        // soil's extent is the material's, the same on every mesh of it
+        let other = lognormal_factors(&a, &va, [[0.0, 0.0], [6.0, 5.0]], &f).unwrap();
+        assert_ne!(fa, other.factors);
+    }
+
+    /// Scales of fluctuation far longer than the soil cannot be embedded:
+    /// refused with the share lost, not made with less variance than asked.
+    #[test]
+    fn a_field_the_grid_cannot_embed_is_refused_with_its_loss() {
+        let x = [[0.5, 0.5]];
+        let f = Lognormal {
+            spacing: Some(0.05),
+            ..field(16.0, Correlation::Markov, 1)
+        };
+        let e = lognormal_factors(&x, &[1e-4], [[0.0, 0.0], [1.0, 1.0]], &f).unwrap_err();
+        match e {
+            FieldError::Distorted { distortion, .. } => assert!(distortion > MAX_DISTORTION),
+            other => panic!("{other:?}"),
+        }
+        assert!(e.to_string().contains("shorten theta"), "{e}");
+        // at scales the grid embeds, nothing is lost
+        let ok = lognormal_factors(
+            &x,
+            &[1e-4],
+            [[0.0, 0.0], [4.0, 4.0]],
+            &field(0.5, Correlation::Markov, 1),
+        );
+        assert_eq!(ok.unwrap().distortion, 0.0);
     }
 }

@@ -68,8 +68,10 @@ pub fn run(case: &Case, case_file: &Path, opts: &RunOptions) -> Result<Summary, 
                 relaxation,
                 newton,
                 loading,
+                notes,
             } = setup(case, case_file)?;
-            let warned = warnings(case, &problem.mesh, &problem.materials);
+            let mut warned = warnings(case, &problem.mesh, &problem.materials);
+            warned.extend(notes);
             if opts.progress {
                 for w in &warned {
                     eprintln!("warning: {w}");

@@ -79,8 +79,13 @@ fn particle_strength(seed: u64) -> f64 {
         theta: [f64::INFINITY; 2],
         correlation: mpm::random_field::Correlation::Markov,
         seed,
+        spacing: None,
     };
-    100e3 * mpm::random_field::lognormal_factors(&[[0.0, 0.0]], &[1.0], &f)[0]
+    let extent = [[0.0, 0.0], [1.0, 1.0]];
+    100e3
+        * mpm::random_field::lognormal_factors(&[[0.0, 0.0]], &[1.0], extent, &f)
+            .unwrap()
+            .factors[0]
 }
 
 #[test]

@@ -140,6 +140,10 @@ pub struct RandomFieldOptions {
     pub correlation: crate::random_field::Correlation,
     #[serde(default)]
     pub seed: u64,
+    /// The field's grid spacing, m; by default a sixteenth of the shortest
+    /// scale of fluctuation. The grid is fixed in space.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing: Option<f64>,
 }
 
 fn markov() -> crate::random_field::Correlation {

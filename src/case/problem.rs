@@ -41,6 +41,8 @@ pub struct Setup {
     pub relaxation: Relaxation,
     pub newton: NewtonSettings,
     pub loading: Loading,
+    /// What the set-up found that the user should know.
+    pub notes: Vec<String>,
 }
 
 impl Setup {
@@ -208,32 +210,52 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
         .iter()
         .map(|m| m.model.build().expect("validated with the case"))
         .collect();
-    let strength = case.random_field.as_ref().map(|r| {
-        let which = case
-            .materials
-            .iter()
-            .position(|m| m.group == r.group)
-            .expect("validated with the case") as u16;
-        let mine: Vec<usize> = (0..particles.len())
-            .filter(|&i| particles.material[i] == which)
-            .collect();
-        let x: Vec<[f64; 2]> = mine.iter().map(|&i| particles.x[i]).collect();
-        let v: Vec<f64> = mine.iter().map(|&i| particles.volume[i]).collect();
-        let field = random_field::Lognormal {
-            cov: r.cov,
-            theta: r.theta,
-            correlation: r.correlation,
-            seed: r.seed,
-        };
-        let mut f = vec![1.0; particles.len()];
-        for (&i, c) in mine
-            .iter()
-            .zip(random_field::lognormal_factors(&x, &v, &field))
-        {
-            f[i] = c;
+    let mut notes = Vec::new();
+    let strength = match &case.random_field {
+        None => None,
+        Some(r) => {
+            let which = case
+                .materials
+                .iter()
+                .position(|m| m.group == r.group)
+                .expect("validated with the case") as u16;
+            let mine: Vec<usize> = (0..particles.len())
+                .filter(|&i| particles.material[i] == which)
+                .collect();
+            let x: Vec<[f64; 2]> = mine.iter().map(|&i| particles.x[i]).collect();
+            let v: Vec<f64> = mine.iter().map(|&i| particles.volume[i]).collect();
+            // the material's extent, from its cells: the same on every mesh of it
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for n in mesh.group_nodes(&r.group).into_iter().flatten() {
+                let p = mesh.nodes[n as usize];
+                for k in 0..2 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            let field = random_field::Lognormal {
+                cov: r.cov,
+                theta: r.theta,
+                correlation: r.correlation,
+                seed: r.seed,
+                spacing: r.spacing,
+            };
+            let made = random_field::lognormal_factors(&x, &v, [lo, hi], &field)
+                .map_err(|e| bad("random_field.theta", e.to_string()))?;
+            if made.distortion > random_field::ROUNDING_DISTORTION {
+                notes.push(format!(
+                    "the random field's embedding lost {:.3}% of its covariance (clipped; at most {:.0}% is allowed)",
+                    100.0 * made.distortion,
+                    100.0 * random_field::MAX_DISTORTION
+                ));
+            }
+            let mut f = vec![1.0; particles.len()];
+            for (&i, c) in mine.iter().zip(made.factors) {
+                f[i] = c;
+            }
+            Some(f)
         }
-        f
-    });
+    };
     if let Some(r) = &case.random_field {
         let which = case
             .materials
@@ -311,6 +333,7 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             }),
             steep_factor: case.ultimate.tangent_factor,
         },
+        notes,
     })
 }
 

@@ -267,6 +267,14 @@ impl Case {
                     ),
                 );
             }
+            if let Some(d) = r.spacing
+                && !(d > 0.0 && d.is_finite())
+            {
+                return bad(
+                    &key("random_field", "spacing"),
+                    format!("spacing = {d} must be positive"),
+                );
+            }
             if !self.materials.iter().any(|m| m.group == r.group) {
                 return bad(
                     &key("random_field", "group"),
