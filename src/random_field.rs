@@ -264,10 +264,12 @@ pub fn lognormal_factors(
         .map(|(p, &v)| {
             let a = 0.5 * v.sqrt();
             // the points in the particle's square, or the nearest one
+            // (a point on the square's edge is in it, whatever the rounding
+            // of the mesh's coordinates)
             let range = |k: usize, n: usize| {
                 let at = |t: f64| (t - lo[k]) / d;
-                let first = at(p[k] - a).ceil().max(0.0) as usize;
-                let last = (at(p[k] + a).floor().max(0.0) as usize).min(n - 1);
+                let first = (at(p[k] - a) - 1e-6).ceil().max(0.0) as usize;
+                let last = ((at(p[k] + a) + 1e-6).floor().max(0.0) as usize).min(n - 1);
                 if first <= last {
                     first..=last
                 } else {

@@ -131,3 +131,58 @@ fn a_seed_gives_the_same_run_on_one_and_two_threads() {
         assert!(read(&a) == read(&b), "{f} differs between 1 and 2 threads");
     }
 }
+
+/// The field is defined in space: the built-in block and Gmsh's mesh of
+/// the same soil (other numbering, other particle order) give every
+/// particle at a place the same strength.
+#[test]
+fn a_seed_gives_the_same_soil_on_two_meshes_of_it() {
+    let field = "random_field.cov=0.5";
+    let sets = |mesh: Option<&str>| {
+        let mut v = vec![
+            field.to_string(),
+            "random_field.group=soil".into(),
+            "random_field.theta=[1.0, 1.0]".into(),
+            "random_field.seed=5".into(),
+        ];
+        if let Some(m) = mesh {
+            v.push(format!("mesh.file={m}"));
+        }
+        v
+    };
+    let strengths = |case: &Case| {
+        let s = mpm::case::problem::setup(case, Path::new("case.toml")).unwrap();
+        let f = s.problem.strength.expect("a field");
+        let mut by_place: Vec<([i64; 2], f64)> = s
+            .problem
+            .particles
+            .x
+            .iter()
+            .zip(f)
+            .map(|(x, f)| {
+                (
+                    [(x[0] * 1e9).round() as i64, (x[1] * 1e9).round() as i64],
+                    f,
+                )
+            })
+            .collect();
+        by_place.sort_by(|a, b| a.0.cmp(&b.0));
+        by_place
+    };
+    let block = strengths(&Case::default_case(&sets(None)).unwrap());
+    let gmsh_file = common::root().join("cases/footing-fig6-quad-0.5.toml");
+    let mesh = common::root().join("meshes/footing-quad-0.5.msh");
+    let gmsh = strengths(&Case::read(&gmsh_file, &sets(Some(mesh.to_str().unwrap()))).unwrap());
+    assert_eq!(block.len(), gmsh.len());
+    for (a, b) in block.iter().zip(&gmsh) {
+        assert_eq!(a.0, b.0, "particle places differ");
+        assert!(
+            (a.1 / b.1 - 1.0).abs() < 1e-12,
+            "at {:?}: {} and {}",
+            a.0,
+            a.1,
+            b.1
+        );
+    }
+    assert!(block.iter().any(|p| (p.1 - block[0].1).abs() > 0.05));
+}
