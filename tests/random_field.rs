@@ -166,7 +166,7 @@ fn a_seed_gives_the_same_soil_on_two_meshes_of_it() {
                 )
             })
             .collect();
-        by_place.sort_by(|a, b| a.0.cmp(&b.0));
+        by_place.sort_by_key(|p| p.0);
         by_place
     };
     let block = strengths(&Case::default_case(&sets(None)).unwrap());
