@@ -18,7 +18,8 @@ the file (tag, type, node coordinates in order):
 Files mpm reads with a warning: saveall-22.msh (Mesh.SaveAll = 1: every
 element has physical tag 0) and seam-41.msh (two surfaces meshed apart,
 never fragmented). The others are meshes mpm must refuse with a clear
-message: second order, 3D, tilted, partitioned, and MSH 1, 3 and 4.0.
+message: second order, 3D, tilted, partitioned, MSH 1, 3 and 4.0, and
+parametric-22.msh (Mesh.SaveParametric = 1 in MSH 2.2: $ParametricNodes).
 """
 import argparse
 import json
@@ -208,6 +209,8 @@ def main():
         mixed_model()
         gmsh.option.setNumber("Mesh.SaveParametric", 1)
         write(f("parametric-41.msh"), 4.1, 0)
+        # MSH 2.2 keeps such nodes in $ParametricNodes: refused, named as such
+        write(f("parametric-22.msh"), 2.2, 0)
         gmsh.option.setNumber("Mesh.SaveParametric", 0)
         write_reference(f("parametric-41.msh"))
 

@@ -39,10 +39,23 @@ pub fn rankine(reference: Reference, gamma: f64, height: f64, c: f64) -> Option<
     }
 }
 
-/// The wall's thrust against Rankine's, from the soil's push on it, N/m.
-pub fn thrust(reference: Reference, push: f64, gamma: f64, height: f64, c: f64) -> Option<Thrust> {
+/// The wall's thrust against Rankine's, from the soil's `reaction` on the
+/// driven wall against its motion, N/m. The soil pushes a wall that moves
+/// away from it (active) along the motion, and one that moves into it
+/// (passive) back: either way the thrust is positive, and a negative one
+/// is a wall the soil pulls, reported as it is.
+pub fn thrust(
+    reference: Reference,
+    reaction: f64,
+    gamma: f64,
+    height: f64,
+    c: f64,
+) -> Option<Thrust> {
     let r = rankine(reference, gamma, height, c)?;
-    let p = push.abs();
+    let p = match reference {
+        Reference::RankineActive => -reaction,
+        _ => reaction,
+    };
     Some(Thrust {
         thrust_kn_per_m: p / 1e3,
         rankine_kn_per_m: r / 1e3,
@@ -75,5 +88,10 @@ mod tests {
         let t = thrust(Reference::RankineActive, -90e3, 20e3, 4.0, 10e3).unwrap();
         assert!((t.thrust_error - 0.0).abs() < 1e-12);
         assert_eq!(t.rankine_with_tension_kn_per_m, Some(80.0));
+        // the soil pulling an active wall back is no thrust: said so
+        let t = thrust(Reference::RankineActive, 90e3, 20e3, 4.0, 10e3).unwrap();
+        assert_eq!(t.thrust_kn_per_m, -90.0);
+        let t = thrust(Reference::RankinePassive, 240e3, 20e3, 4.0, 10e3).unwrap();
+        assert!(t.thrust_error.abs() < 1e-12);
     }
 }

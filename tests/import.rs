@@ -197,6 +197,21 @@ fn old_formats_are_named_with_the_command_that_resaves_them() {
 }
 
 #[test]
+fn a_parametric_msh22_file_is_named_as_such_with_the_command_that_resaves_it() {
+    let e = err_of(
+        "parametric-22.msh",
+        &std::fs::read(fixture("parametric-22.msh")).unwrap(),
+    );
+    assert!(
+        e.contains("$ParametricNodes")
+            && e.contains("Mesh.SaveParametric")
+            && e.contains("-setnumber Mesh.SaveParametric 0"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1, "{e}");
+}
+
+#[test]
 fn suspicious_meshes_are_read_with_a_warning() {
     let m = read("saveall-22.msh");
     assert!(m.cell_sets.is_empty() && m.edge_sets.is_empty());

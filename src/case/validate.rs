@@ -372,6 +372,19 @@ impl Case {
                 "a reference answer in q/c needs a tresca material, for its c".into(),
             );
         }
+        let walls = [
+            crate::footing::Reference::RankineActive,
+            crate::footing::Reference::RankinePassive,
+        ];
+        if self.reference.is_some_and(|r| walls.contains(&r)) && self.materials.len() > 1 {
+            return bad(
+                &[At::Key("reference")],
+                format!(
+                    "Rankine's thrust is for one uniform soil; this case has {} materials (a layered backfill has no single reference: drop `reference`)",
+                    self.materials.len()
+                ),
+            );
+        }
         Ok(())
     }
 

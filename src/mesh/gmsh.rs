@@ -101,6 +101,19 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Format), InputError> {
     let data = match version.as_str() {
         "4.1" => super::msh41::parse(bytes, binary).map_err(|f| fail(&f.place, f.what))?,
         "2.2" | "2.1" | "2.0" | "2" => {
+            // Mesh.SaveParametric writes the nodes with their parametric
+            // coordinates, in a section of another name
+            if section_body(bytes, "Nodes").is_none()
+                && find_line(bytes, b"$ParametricNodes", 0).is_some()
+            {
+                return Err(fail(
+                    "$ParametricNodes",
+                    format!(
+                        "an MSH 2.2 file with parametric nodes (saved with Mesh.SaveParametric = 1) is not supported: re-save it without them with `gmsh {} -save -format msh41 -setnumber Mesh.SaveParametric 0 -o new.msh`",
+                        path.display()
+                    ),
+                ));
+            }
             super::msh22::parse(bytes, binary).map_err(|f| fail(&f.place, f.what))?
         }
         "4" | "4.0" => return Err(fail("$MeshFormat", resave("MSH 4.0"))),
