@@ -431,3 +431,32 @@ fn verbose_prints_the_newton_residuals() {
     let both = mpm(&["run", "-q", "--verbose"]);
     assert_eq!(both.status.code(), Some(2));
 }
+
+/// A self-weight stage that finds no equilibrium is a failed run: a
+/// non-zero exit, said once, with what was written kept.
+#[test]
+fn a_self_weight_stage_without_equilibrium_exits_non_zero() {
+    let d = tmp("gravity-fails").join("o");
+    let out = mpm(&[
+        "run",
+        "-q",
+        "--set",
+        "solver.max_steps_per_load_step=5",
+        "--set",
+        "gravity.initial_stress=\"none\"",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        err.matches("self-weight stage found no equilibrium")
+            .count(),
+        1,
+        "{err}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(v["stop"]["reason"], "gravity_not_converged");
+    assert!(d.join("particles_0000.vtu").exists());
+}
