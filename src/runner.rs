@@ -9,7 +9,7 @@ use crate::material::{Material, MaterialJob, with_materials};
 use crate::mesh::CellKind;
 use crate::output::folder::{Frames, RunFolder};
 use crate::output::progress::Progress;
-use crate::output::summary::{AfterRunAway, Summary};
+use crate::output::summary::{AfterRunAway, Reaction, Summary};
 use crate::output::vtk::write_atomic;
 use crate::solver::limit::{self, Reading};
 use crate::solver::loading::{self, Control, Driven, Observer, StepRecord, View};
@@ -285,6 +285,17 @@ impl Job<'_> {
                 settlement_m: s,
             }),
             settlement_m: records.last().map_or(0.0, |r| r.settlement),
+            footing_settlement_m: solver.footing_settlement(),
+            reactions: solver
+                .supports
+                .iter()
+                .zip(solver.support_reactions())
+                .map(|(sup, f)| Reaction {
+                    group: sup.name.clone(),
+                    x_kn_per_m: f[0] / 1e3,
+                    y_kn_per_m: f[1] / 1e3,
+                })
+                .collect(),
             monitor_particle: solver.particles.id[solver.monitor] as usize,
             load_steps: records.iter().filter(|r| r.load_step > 0).count(),
             time_steps: if scheme == Scheme::Explicit { steps } else { 0 },

@@ -297,3 +297,47 @@ fn displacement_control_smooth_and_rough_agree_between_schemes() {
         );
     }
 }
+
+/// The fixity groups' reactions balance the loads: the bottom carries the
+/// soil's weight and the footing's load, the sides' thrusts cancel with
+/// the bottom's shear, each written per step to reactions.csv and at the
+/// end to the summary; the loaded surface's mean settlement is less than
+/// its centre's (a flexible footing dishes).
+#[test]
+fn supports_carry_the_weight_and_the_load() {
+    for scheme in ["implicit", "explicit"] {
+        let case = Case::default_case(&[
+            format!("solver.scheme={scheme}"),
+            "load.increment=20e3".into(),
+            "load.max=100e3".into(),
+            "output.particles=false".into(),
+            "output.grid=false".into(),
+        ])
+        .unwrap();
+        let (s, out) =
+            common::run_quietly(&case, Path::new("default"), &format!("supports-{scheme}"));
+        let r = |g: &str| s.reactions.iter().find(|r| r.group == g).unwrap();
+        let weight = 1800.0 * 9.81 * 5.0 * 5.0 / 1e3;
+        // Newton to 1e-8 of each step's force; explicit to 1% of it
+        let tol = if scheme == "implicit" { 1e-9 } else { 2e-3 };
+        let (fy, want) = (r("bottom").y_kn_per_m, weight + 100.0);
+        assert!(
+            (fy / want - 1.0).abs() < tol,
+            "{scheme}: bottom {fy} kN/m, weight and load {want}"
+        );
+        let sum_x: f64 = s.reactions.iter().map(|r| r.x_kn_per_m).sum();
+        assert!(
+            sum_x.abs() < tol * weight,
+            "{scheme}: the x reactions sum to {sum_x}"
+        );
+        assert!(r("symmetry").x_kn_per_m > 0.0 && r("far").x_kn_per_m < 0.0);
+        let rows = std::fs::read_to_string(out.join("reactions.csv")).unwrap();
+        assert_eq!(rows.lines().count(), 1 + 3 * (s.load_steps + 1), "{rows}");
+        let mean = s.footing_settlement_m.unwrap();
+        assert!(
+            mean > 0.0 && mean < s.settlement_m,
+            "{scheme}: mean {mean}, centre {}",
+            s.settlement_m
+        );
+    }
+}

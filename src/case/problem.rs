@@ -148,7 +148,7 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
                 format!("no group {:?} in the mesh; {}", f.group, known()),
             )
         })?;
-        fixities.push((nodes, f.x, f.y));
+        fixities.push((f.group.clone(), nodes, f.x, f.y));
     }
     let edge_group = |group: &str, place: &str| {
         mesh.edge_set(group).ok_or_else(|| {
@@ -277,8 +277,8 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
     let mut problem = Problem::new(mesh, particles, materials);
     problem.strength = strength;
     problem.bodies = bodies;
-    for (nodes, x, y) in fixities {
-        problem.fix(&nodes, x, y);
+    for (name, nodes, x, y) in fixities {
+        problem.support(&name, nodes, x, y);
     }
     problem.gravity = case.gravity.enabled.then_some(Gravity {
         g: case.gravity.g,

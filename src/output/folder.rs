@@ -34,6 +34,8 @@ pub struct RunFolder {
     rows: String,
     /// `bodies.csv`, where there are bodies.
     body_rows: String,
+    /// `reactions.csv`, where there are fixities.
+    reaction_rows: String,
     particles_pvd: Pvd,
     grid_pvd: Pvd,
     bodies_pvd: Pvd,
@@ -57,12 +59,14 @@ fn remove_stale_frames(dir: &Path) -> io::Result<()> {
                 .and_then(|r| r.strip_suffix(".vtu"))
                 .is_some_and(|n| n.len() == 4 && n.bytes().all(|b| b.is_ascii_digit()))
         });
-        if frame || name == "bodies.csv" || name == "bodies.pvd" {
+        if frame || ["bodies.csv", "bodies.pvd", "reactions.csv"].contains(&name) {
             std::fs::remove_file(dir.join(name))?;
         }
     }
     Ok(())
 }
+
+pub const REACTIONS_CSV_HEADER: &str = "load_step,group,reaction_x_kn_per_m,reaction_y_kn_per_m\n";
 
 pub const BODY_CSV_HEADER: &str =
     "load_step,body,type,force_x_kn_per_m,force_y_kn_per_m,displacement_x_m,displacement_y_m\n";
@@ -131,6 +135,7 @@ impl RunFolder {
             cohesion,
             rows: String::from(CSV_HEADER),
             body_rows: String::from(BODY_CSV_HEADER),
+            reaction_rows: String::from(REACTIONS_CSV_HEADER),
             particles_pvd: Pvd::new(dir.join("particles.pvd")),
             grid_pvd: Pvd::new(dir.join("grid.pvd")),
             bodies_pvd: Pvd::new(dir.join("bodies.pvd")),
@@ -424,6 +429,20 @@ impl RunFolder {
             }
             write_atomic(&self.dir.join("bodies.csv"), |w| {
                 w.write_all(self.body_rows.as_bytes())
+            })?;
+        }
+        if !view.supports.is_empty() {
+            for (sup, f) in view.supports.iter().zip(&view.reactions) {
+                self.reaction_rows.push_str(&format!(
+                    "{},{},{},{}\n",
+                    r.load_step,
+                    sup.name,
+                    f[0] / 1e3,
+                    f[1] / 1e3
+                ));
+            }
+            write_atomic(&self.dir.join("reactions.csv"), |w| {
+                w.write_all(self.reaction_rows.as_bytes())
             })?;
         }
         let every = self.frames.every;

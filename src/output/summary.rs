@@ -50,6 +50,12 @@ pub struct Summary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub after_run_away: Option<AfterRunAway>,
     pub settlement_m: f64,
+    /// The loaded surface's mean settlement at the end, each part weighted
+    /// by the force it carries (a driven body's travel).
+    pub footing_settlement_m: Option<f64>,
+    /// Each fixity group's force on the soil at the end, kN/m.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub reactions: Vec<Reaction>,
     /// Index of the monitored particle in the particle frames.
     pub monitor_particle: usize,
     pub load_steps: usize,
@@ -76,6 +82,14 @@ pub struct Summary {
     /// A wall's thrust against Rankine's.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub wall: Option<crate::wall::Thrust>,
+}
+
+/// A fixity group's force on the soil.
+#[derive(Clone, Debug, Serialize)]
+pub struct Reaction {
+    pub group: String,
+    pub x_kn_per_m: f64,
+    pub y_kn_per_m: f64,
 }
 
 /// The load carried after a run-away (the soil stiffening again in large
@@ -139,7 +153,11 @@ impl Summary {
         } else {
             "settlement at the monitored point"
         };
-        s.push_str(&format!("{settled}: {:.4} m\n", self.settlement_m));
+        s.push_str(&format!("{settled}: {:.4} m", self.settlement_m));
+        if let Some(f) = self.footing_settlement_m.filter(|_| !displacement) {
+            s.push_str(&format!(" (the loaded surface's mean: {f:.4} m)"));
+        }
+        s.push('\n');
         let stop = match &self.stop {
             StopReason::MaxLoad => "the maximum load was reached".to_string(),
             StopReason::NotConverged { pressure } => format!(

@@ -140,6 +140,9 @@ pub struct View<'a> {
     /// What the steps have raised: the pressure in kPa, or under
     /// displacement control the settlement in mm (the frames' time).
     pub level: f64,
+    /// The fixity groups and each one's force on the soil, N/m.
+    pub supports: &'a [super::problem::Support],
+    pub reactions: Vec<[f64; 2]>,
 }
 
 /// What the loading does after a step.
@@ -177,6 +180,8 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             plastic_strain,
             strength: self.random_strength.then_some(strength),
             bodies: &self.bodies,
+            supports: &self.supports,
+            reactions: self.support_reactions(),
             level: if self.displacement_controlled() {
                 self.loads.settlement * 1e3
             } else {

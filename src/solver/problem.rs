@@ -87,6 +87,8 @@ pub struct Problem<M: Material> {
     pub materials: Vec<M>,
     /// Per mesh node: x and y held at zero displacement.
     pub fixed: Vec<[bool; 2]>,
+    /// The groups that hold them, for their reactions.
+    pub supports: Vec<Support>,
     pub gravity: Option<Gravity>,
     pub load: Option<SurfaceLoad>,
     pub prescribed: Option<PrescribedSettlement>,
@@ -98,6 +100,15 @@ pub struct Problem<M: Material> {
     pub bodies: Vec<BodySpec>,
 }
 
+/// A group of nodes held in some directions: a fixity of the case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Support {
+    pub name: String,
+    pub nodes: Vec<u32>,
+    /// x and y held.
+    pub held: [bool; 2],
+}
+
 impl<M: Material> Problem<M> {
     /// A problem with no boundary conditions and no loads yet.
     pub fn new(mesh: Mesh, particles: Particles, materials: Vec<M>) -> Self {
@@ -107,6 +118,7 @@ impl<M: Material> Problem<M> {
             particles,
             materials,
             fixed: vec![[false; 2]; n],
+            supports: Vec::new(),
             gravity: None,
             load: None,
             prescribed: None,
@@ -124,6 +136,16 @@ impl<M: Material> Problem<M> {
         }
     }
 
+    /// Hold the nodes of group `name` in x and/or y, and report its reaction.
+    pub fn support(&mut self, name: &str, nodes: Vec<u32>, x: bool, y: bool) {
+        self.fix(&nodes, x, y);
+        self.supports.push(Support {
+            name: name.to_string(),
+            nodes,
+            held: [x, y],
+        });
+    }
+
     /// The same problem with the materials converted (monomorphised).
     pub fn with_materials<N: Material>(self, materials: Vec<N>) -> Problem<N> {
         Problem {
@@ -131,6 +153,7 @@ impl<M: Material> Problem<M> {
             particles: self.particles,
             materials,
             fixed: self.fixed,
+            supports: self.supports,
             gravity: self.gravity,
             load: self.load,
             prescribed: self.prescribed,

@@ -83,6 +83,8 @@ pub struct Solver<M: Material, const NODES: usize> {
     pub bodies: contact::Bodies,
     /// The mesh that follows a driven body, if one asks for it.
     pub moving: Option<moving_mesh::MovingMesh>,
+    /// The fixity groups, for their reactions.
+    pub supports: Vec<super::problem::Support>,
 }
 
 impl<M: Material, const NODES: usize> Solver<M, NODES> {
@@ -94,6 +96,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             particles,
             materials,
             fixed,
+            supports,
             gravity,
             load,
             prescribed,
@@ -180,6 +183,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             random_strength: false,
             bodies: contact::Bodies::new(bodies, &mesh),
             moving: None,
+            supports,
             mesh,
             particles,
         };
@@ -319,6 +323,31 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             Some(b) => b.travel(),
             None => -self.displacement[self.monitor][1],
         }
+    }
+
+    /// Each support's force on the soil, N/m: F_int - F_ext summed over
+    /// its active nodes in the directions it holds. A node that several
+    /// groups hold in a direction (a corner) counts for the first of them
+    /// in the case's order, so the reactions sum to the whole.
+    pub fn support_reactions(&self) -> Vec<[f64; 2]> {
+        let g = &self.grid;
+        let mut counted = vec![[false; 2]; g.is_active.len()];
+        self.supports
+            .iter()
+            .map(|sup| {
+                let mut r = [0.0; 2];
+                for &n in &sup.nodes {
+                    let n = n as usize;
+                    for d in 0..2 {
+                        if sup.held[d] && g.is_active[n] && !counted[n][d] {
+                            counted[n][d] = true;
+                            r[d] += g.f_int[n][d] - g.f_ext[n][d];
+                        }
+                    }
+                }
+                r
+            })
+            .collect()
     }
 
     /// Start a new stage: displacements from zero.
