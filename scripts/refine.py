@@ -83,8 +83,8 @@ def main():
             continue
         r = results[k]
         k += 1
-        rows.append({"cell_size": h, "cell_type": cells, "ppc": a.ppc, **common.describe(r), "_run": r})
-    fields = ["cell_size", "cell_type", "ppc", "name", "particles", "qu_over_c", "qu_high", "definition", "tangent_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s", "status"]
+        rows.append({"cell_size": h, "cell_type": cells, "ppc": a.ppc, **common.describe(r), **at_limit(r), "_run": r})
+    fields = ["cell_size", "cell_type", "ppc", "name", "settlement_m", "footing_settlement_m", "loaded_width_m", "heave_m", "particles", "qu_over_c", "qu_high", "definition", "tangent_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s", "status"]
     common.write_csv(os.path.join(a.out, "refine.csv"), rows, fields)
     plot_error(rows, os.path.join(a.out, "refine.png"), a)
     runs = [r["_run"] for r in rows if "_run" in r]
@@ -103,6 +103,21 @@ def main():
         print(text)
         open(os.path.join(a.out, "richardson.txt"), "w").write(text)
     print("wrote", a.out)
+
+
+def at_limit(r):
+    """The state at q_u, from the run's table: the monitored and the mean
+    settlement, the width the load acts over and the heave."""
+    q = r.get("qu_kpa")
+    path = os.path.join(r.get("out", ""), "load_displacement.csv")
+    if not q or not os.path.exists(path):
+        return {}
+    import csv
+    row = next((x for x in csv.DictReader(open(path)) if float(x["pressure_kpa"]) == q), None)
+    if not row:
+        return {}
+    return {k: f"{float(row[k]):.5f}" for k in ("settlement_m", "footing_settlement_m", "loaded_width_m", "heave_m")
+            if row.get(k)}
 
 
 def richardson(three):
