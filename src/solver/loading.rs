@@ -207,6 +207,11 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
 /// An explicit step gives up at this many times the steep slope.
 const GIVE_UP: f64 = 10.0;
 
+/// In large deformation, before the collapse, a step whose ds/dq is more
+/// than this many times the last step's is cut: the turn is found by steps
+/// that each at most double the slope.
+const BEND: f64 = 2.0;
+
 /// The whole loading: self-weight, then pressure (or settlement) steps
 /// until the maximum, a step that finds no equilibrium at its smallest
 /// cut, the settlement limit, or the observer's stop. Only states in
@@ -230,6 +235,8 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     // whether a steep step was taken (the collapse has begun)
     let mut initial: Option<f64> = None;
     let mut collapsed = false;
+    // the last load step's settlement per unit pressure
+    let mut last_slope: Option<f64> = None;
     while k == 0 || units < end {
         let target = (units + step).min(end);
         let level = target * l.increment.max(0.0);
@@ -307,7 +314,14 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         let steep = r.converged
             && matches!((l.driven, initial), (Driven::Pressure, Some(i))
                 if super::limit::steeper(i, level - from, s.settlement() - start, l.steep_factor));
-        let ran_away = r.ran_away || (steep && !collapsed && large);
+        // Nor may one step bend the curve more than BEND times: a long step
+        // over the turn has a secant below the factor, and the turn would
+        // pass unseen (a 20 kPa step from 5.0 to 5.2 c did).
+        let slope = (s.settlement() - start) / (level - from);
+        let bends = r.converged
+            && l.driven == Driven::Pressure
+            && last_slope.is_some_and(|last| slope > BEND * last);
+        let ran_away = r.ran_away || ((steep || bends) && !collapsed && large);
         let cut = if ran_away || !r.converged {
             narrowing.is_some()
         } else {
@@ -338,6 +352,9 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
             initial = Some(settlement / pressure);
         }
         collapsed |= steep;
+        if k > 0 && l.driven == Driven::Pressure {
+            last_slope = Some(slope);
+        }
         records.push(StepRecord {
             load_step: k,
             pressure,
