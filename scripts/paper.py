@@ -115,6 +115,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--only", nargs="+", choices=list(FIGURES), default=list(FIGURES))
+    ap.add_argument("--skip", nargs="+", default=[], help="runs to leave out (fig3-0.2-evs ...)")
     ap.add_argument("--set", action="append", default=[], help="more overrides for every run, key=value")
     ap.add_argument("--out", default=os.path.join(common.ROOT, "results"))
     ap.add_argument("--fine", action="store_true",
@@ -126,6 +127,8 @@ def main():
     specs, index = [], []
     for fig in a.only:
         for name, case, sets, legend in FIGURES[fig]:
+            if name in a.skip:
+                continue
             specs.append((name, runs_dir, os.path.join(CASES, case), sets + a.set))
             index.append((fig, name, case, legend))
     results = common.run_all(a.jobs, specs)
