@@ -341,3 +341,31 @@ fn supports_carry_the_weight_and_the_load() {
         );
     }
 }
+
+/// The first load step, the reference of every slope, is solved a hundred
+/// times tighter and is allowed REFERENCE_STEPS times the time steps: with
+/// a limit the later steps meet, it still converges.
+#[test]
+fn the_reference_step_gets_its_extra_time_steps() {
+    let case = Case::default_case(&[
+        "load.max=10e3".into(),
+        "solver.max_steps_per_load_step=800".into(),
+        "output.particles=false".into(),
+        "output.grid=false".into(),
+    ])
+    .unwrap();
+    let (s, out) = common::run_quietly(&case, Path::new("default"), "reference-steps");
+    assert_eq!(s.stop, mpm::solver::StopReason::MaxLoad);
+    let csv = std::fs::read_to_string(out.join("load_displacement.csv")).unwrap();
+    let steps: Vec<usize> = csv
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').nth(5).unwrap().parse().unwrap())
+        .collect();
+    // the reference took more than the others may, and under its own limit
+    assert!(
+        steps[0] > 800 && steps[0] <= 800 * mpm::solver::driver::REFERENCE_STEPS,
+        "{steps:?}"
+    );
+    assert!(steps[1..].iter().all(|&n| n <= 800), "{steps:?}");
+}

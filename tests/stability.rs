@@ -391,3 +391,31 @@ fn identical_on_one_and_two_threads(adaptive: bool) {
         );
     }
 }
+
+/// A load far past any capacity drives the soil past MAX_SPEED in the first
+/// time step: the run stops there, naming the node and the speed, exits
+/// non-zero, and keeps the output written.
+#[test]
+fn a_velocity_past_any_quasi_static_motion_stops_the_run() {
+    let out = out_dir("blowup");
+    let r = std::process::Command::new(env!("CARGO_BIN_EXE_mpm"))
+        .args([
+            "run",
+            "-q",
+            "--set",
+            "load.increment=1e12",
+            "--set",
+            "load.max=1e12",
+        ])
+        .args(["--set", "output.grid=false", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!r.status.success());
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("numerical blow-up in time step 1")
+            && err.contains(&format!("past {} m/s", mpm::solver::explicit::MAX_SPEED)),
+        "{err}"
+    );
+    assert!(out.join("summary.json").exists() && out.join("particles_0000.vtu").exists());
+}

@@ -8,10 +8,8 @@
 //! Where the soil may separate, each node keeps the gap it opened, and the
 //! soil comes back across it freely: a velocity check alone holds it off
 //! wherever it turned back, and every bounce widens the gap. In large
-//! deformation the soil flows past the nodes and a node's gap goes stale:
-//! uncapped, a footing pushed unresisted into soil across stale gaps, and
-//! the penetration's reaction fell to a fifth at times. It is capped at a
-//! quarter of the node's boundary length (a quarter cell).
+//! deformation the soil flows past the nodes and a node's gap goes stale;
+//! it is capped at [`GAP_CAP`] of the node's boundary length.
 //!
 //! The body moves as one (translation only): held, driven along a direction
 //! by the displacement steps, pushed by the load steps' force, or free under
@@ -520,17 +518,28 @@ impl Bodies {
     }
 }
 
+/// A node's gap is at most this share of its boundary length (a quarter
+/// cell): soil that has moved off by more has flowed on past the node, and
+/// a gap it left there would let a body run unresisted into the soil that
+/// came in its place. A quarter cell is a particle spacing at 4 per cell.
+pub const GAP_CAP: f64 = 0.25;
+
+/// The gap after the soil moved off the body at normal speed `vn` (into the
+/// body positive) over `dt`, from `gap`, capped for a node of boundary
+/// length `length`.
+fn next_gap(gap: f64, vn: f64, dt: f64, length: f64) -> f64 {
+    (gap - vn * dt).clamp(0.0, GAP_CAP * length)
+}
+
 impl RigidBody {
-    /// The gap at node `n` after the soil moved at `v` over the step, up
-    /// to a quarter of the node's boundary length.
+    /// The gap at node `n` after the soil moved at `v` over the step.
     fn open_gap(&mut self, n: usize, v: [f64; 2], free: [f64; 2], dt: f64) {
         let Some(normal) = self.unit_normal(n, free) else {
             return;
         };
         let rel = [v[0] - self.velocity[0], v[1] - self.velocity[1]];
         let vn = rel[0] * normal[0] + rel[1] * normal[1];
-        let cap = 0.25 * self.grad[n][0].hypot(self.grad[n][1]);
-        self.gap[n] = (self.gap[n] - vn * dt).clamp(0.0, cap);
+        self.gap[n] = next_gap(self.gap[n], vn, dt, self.grad[n][0].hypot(self.grad[n][1]));
     }
 
     fn move_by(&mut self, dt: f64, large: bool) {
@@ -555,5 +564,22 @@ impl RigidBody {
     pub fn reaction(&self) -> f64 {
         let d = self.motion.direction().unwrap_or([0.0, -1.0]);
         -(self.force[0] * d[0] + self.force[1] * d[1])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_gap_opens_as_the_soil_leaves_closes_as_it_comes_back_and_stops_at_a_quarter_cell() {
+        let (dt, length) = (1e-3, 0.2);
+        // leaving at 10 mm/s for a step: 10 um apart
+        let g = next_gap(0.0, -10e-3, dt, length);
+        assert!((g - 10e-6).abs() < 1e-18);
+        // coming back closes it, and no further
+        assert_eq!(next_gap(g, 20e-3, dt, length), 0.0);
+        // however fast the soil leaves, a quarter of the node's length
+        assert_eq!(next_gap(0.0, -1e3, dt, length), GAP_CAP * length);
     }
 }

@@ -29,6 +29,10 @@ pub enum Stage {
 /// The tolerance of the reference step: its slope measures the others'.
 pub const REFERENCE_TOLERANCE: f64 = 1e-4;
 
+/// Dynamic relaxation converges linearly: the reference step, a hundred
+/// times tighter than the default tolerance, is allowed ten times the steps.
+pub const REFERENCE_STEPS: usize = 10;
+
 /// How a stage ended.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Equilibrium {
@@ -163,7 +167,7 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
         // the force of the increment; the gravity stage's is the self-weight,
         // known after the first step's scatter
         let max_steps = if tight {
-            self.max_steps.saturating_mul(10)
+            self.max_steps.saturating_mul(REFERENCE_STEPS)
         } else {
             self.max_steps
         };

@@ -19,9 +19,16 @@ use crate::mesh::Mesh;
 use crate::particles::Particles;
 use std::time::Instant;
 
-/// A speed no soil particle reaches in a quasi-static run; past it the
-/// explicit scheme has gone unstable.
-const MAX_SPEED: f64 = 1e3;
+/// 1 km/s, above the shear and compression waves of soils (100 to 500 m/s
+/// and 1.5 km/s in water-saturated clay, whose undrained bulk stiffness is
+/// not modelled here): no quasi-static motion is this fast, and past it the
+/// explicit scheme has gone unstable or the load is far past any capacity.
+pub const MAX_SPEED: f64 = 1e3;
+
+/// A settlement increment is put on over this many crossings of the soil
+/// by the shear wave, about the period of its lowest mode, so that it
+/// reaches the whole body instead of shocking the cells next to the nodes.
+pub const SHEAR_TRANSITS: f64 = 4.0;
 
 /// How the kinetic energy is taken out.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -113,9 +120,7 @@ pub fn critical_time_step<M: Material>(
 }
 
 /// Time steps for the slowest (shear) wave to cross the material's height
-/// four times, about the period of the lowest mode: ramped over that, a
-/// prescribed increment reaches the whole body instead of shocking the cells
-/// next to it (over one crossing the 0.5 mm step was still 2% low).
+/// [`SHEAR_TRANSITS`] times.
 pub fn shear_transit_steps<M: Material, const NODES: usize>(
     s: &Solver<M, NODES>,
     dt: f64,
@@ -133,7 +138,7 @@ pub fn shear_transit_steps<M: Material, const NODES: usize>(
             cs = cs.min((m.elastic().g * p.volume[k] / p.mass[k]).sqrt());
         }
     }
-    (4.0 * (hi - lo) / (cs * dt)).ceil().max(1.0) as usize
+    (SHEAR_TRANSITS * (hi - lo) / (cs * dt)).ceil().max(1.0) as usize
 }
 
 impl Explicit {
@@ -557,7 +562,7 @@ impl Explicit {
             return Err(SolveError::Blowup {
                 step: s.steps,
                 what: format!(
-                    "nodal velocity {:?} m/s at node {} ({:?}): the time step is too large for this material and mesh",
+                    "nodal velocity {:?} m/s at node {} ({:?}), past {MAX_SPEED} m/s: the time step is too large for this material and mesh, or the load far past what the soil carries",
                     v[n], s.mesh.node_tags[n], s.mesh.nodes[n]
                 ),
             });

@@ -285,59 +285,29 @@ impl<M: Material> Newton<M> {
                 for &i in layout.particles.row(k) {
                     let i = i as usize;
                     let (g, d, v) = (&sh.grad[i], &tangent[i], p.volume[i]);
-                    // Large deformation: the Jaumann rotation of the start
-                    // stress by the spin w enters the trial stress as the
-                    // deviatoric r w, r = (2 sxy, -2 sxy, syy - sxx); it is
-                    // the elastic strain D_e^-1 r w, so sigma moves by
-                    // q w, q = D_alg D_e^-1 r, and w = sum_b (g_by u_bx - g_bx u_by) / 2.
                     let q = if large {
-                        let s0 = stress0[i];
                         let g2 = 2.0 * mats[material[i] as usize].elastic().g;
-                        let e = [
-                            2.0 * s0[2] / g2,
-                            -2.0 * s0[2] / g2,
-                            2.0 * (s0[1] - s0[0]) / g2,
-                        ];
-                        [0, 1, 2].map(|r| d[r][0] * e[0] + d[r][1] * e[1] + d[r][2] * e[2])
+                        rotation_response(d, stress0[i], g2)
                     } else {
                         [0.0; 3]
                     };
                     for a in 0..NODES {
-                        let (gx, gy) = (g[a][0], g[a][1]);
-                        // B_a^T D, 2 x 3
-                        let bd = [
-                            [
-                                gx * d[0][0] + gy * d[2][0],
-                                gx * d[0][1] + gy * d[2][1],
-                                gx * d[0][2] + gy * d[2][2],
-                            ],
-                            [
-                                gy * d[1][0] + gx * d[2][0],
-                                gy * d[1][1] + gx * d[2][1],
-                                gy * d[1][2] + gx * d[2][2],
-                            ],
-                        ];
-                        // B_a^T D [1/2, 1/2, 0]: what a unit of smoothed
-                        // volumetric strain does to the force at a
-                        let t = [0.5 * (bd[0][0] + bd[0][1]), 0.5 * (bd[1][0] + bd[1][1])];
-                        // B_a^T q
-                        let bq = [gx * q[0] + gy * q[2], gy * q[1] + gx * q[2]];
+                        let bd = material_rows(g[a], d);
+                        // what a unit of smoothed volumetric strain does to
+                        // the force at a
+                        let t = volumetric_rows(&bd);
+                        let bq = rotation_rows(g[a], q);
                         for b in 0..NODES {
-                            let (hx, hy) = (g[b][0], g[b][1]);
+                            let mut kab = material_block(&bd, g[b]);
+                            if evs {
+                                own_volumetric_block(&mut kab, t, g[b]);
+                            }
+                            if large {
+                                rotation_block(&mut kab, bq, g[b]);
+                            }
                             for r in 0..2 {
-                                let mut kx = bd[r][0] * hx + bd[r][2] * hy;
-                                let mut ky = bd[r][1] * hy + bd[r][2] * hx;
-                                if evs {
-                                    // Eq. 19: the particle's own volumetric strain taken out
-                                    kx -= t[r] * hx;
-                                    ky -= t[r] * hy;
-                                }
-                                if large {
-                                    kx += 0.5 * bq[r] * hy;
-                                    ky -= 0.5 * bq[r] * hx;
-                                }
-                                kc[a][b][r][0] += v * kx;
-                                kc[a][b][r][1] += v * ky;
+                                kc[a][b][r][0] += v * kab[r][0];
+                                kc[a][b][r][1] += v * kab[r][1];
                             }
                         }
                         if evs {
@@ -612,6 +582,75 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
     }
 }
 
+// The tangent's parts, per particle of gradient g and consistent tangent D
+// (strains xx, yy, engineering xy), for the force at node a and the
+// increment at node b. K_ab = V (B_a^T D B_b - t_a g_b^T + (rotation)), and
+// with EVS the cell's smoothed volumetric strain couples a to the ring.
+
+/// B_a^T D, 2 x 3: the material part of node a's rows.
+fn material_rows(g: [f64; 2], d: &Tangent) -> [[f64; 3]; 2] {
+    let (gx, gy) = (g[0], g[1]);
+    [
+        [
+            gx * d[0][0] + gy * d[2][0],
+            gx * d[0][1] + gy * d[2][1],
+            gx * d[0][2] + gy * d[2][2],
+        ],
+        [
+            gy * d[1][0] + gx * d[2][0],
+            gy * d[1][1] + gx * d[2][1],
+            gy * d[1][2] + gx * d[2][2],
+        ],
+    ]
+}
+
+/// B_a^T D B_b, 2 x 2: the material tangent.
+fn material_block(bd: &[[f64; 3]; 2], h: [f64; 2]) -> [[f64; 2]; 2] {
+    let (hx, hy) = (h[0], h[1]);
+    [0, 1].map(|r| [bd[r][0] * hx + bd[r][2] * hy, bd[r][1] * hy + bd[r][2] * hx])
+}
+
+/// t_a = B_a^T D [1/2, 1/2, 0]: the force at a per unit volumetric strain
+/// (EVS, Eq. 19: half to each normal strain in plane strain).
+fn volumetric_rows(bd: &[[f64; 3]; 2]) -> [f64; 2] {
+    [0.5 * (bd[0][0] + bd[0][1]), 0.5 * (bd[1][0] + bd[1][1])]
+}
+
+/// EVS takes the particle's own volumetric strain, g_b . u_b, out of its
+/// strain (Eq. 19): -t_a g_b^T.
+fn own_volumetric_block(k: &mut [[f64; 2]; 2], t: [f64; 2], h: [f64; 2]) {
+    for r in 0..2 {
+        k[r][0] -= t[r] * h[0];
+        k[r][1] -= t[r] * h[1];
+    }
+}
+
+/// Large deformation: the Jaumann rotation of the start stress s0 by the
+/// spin w enters the trial stress as the deviatoric r w, r = (2 sxy,
+/// -2 sxy, syy - sxx); it is the elastic strain D_e^-1 r w (2 G = `g2`),
+/// so the stress moves by q w, q = D D_e^-1 r.
+fn rotation_response(d: &Tangent, s0: crate::material::Stress, g2: f64) -> [f64; 3] {
+    let e = [
+        2.0 * s0[2] / g2,
+        -2.0 * s0[2] / g2,
+        2.0 * (s0[1] - s0[0]) / g2,
+    ];
+    [0, 1, 2].map(|r| d[r][0] * e[0] + d[r][1] * e[1] + d[r][2] * e[2])
+}
+
+/// B_a^T q: the force at a per unit spin.
+fn rotation_rows(g: [f64; 2], q: [f64; 3]) -> [f64; 2] {
+    [g[0] * q[0] + g[1] * q[2], g[1] * q[1] + g[0] * q[2]]
+}
+
+/// The spin w = sum_b (g_by u_bx - g_bx u_by) / 2 of the increment at b.
+fn rotation_block(k: &mut [[f64; 2]; 2], bq: [f64; 2], h: [f64; 2]) {
+    for r in 0..2 {
+        k[r][0] += 0.5 * bq[r] * h[1];
+        k[r][1] -= 0.5 * bq[r] * h[0];
+    }
+}
+
 /// |F_ext| over the free dofs.
 fn external_norm<M: Material, const NODES: usize>(s: &Solver<M, NODES>) -> f64 {
     let g = &s.grid;
@@ -637,4 +676,113 @@ fn own_nodes<M: Material, const NODES: usize>(s: &Solver<M, NODES>) -> Csr {
         ring.offsets.push(ring.items.len() as u32);
     }
     ring
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+    use crate::case::problem::setup;
+    use crate::material::Tresca;
+    use crate::solver::loading::{self, Control, Observer, StepRecord, View};
+
+    struct Quiet;
+    impl Observer for Quiet {
+        fn load_step(&mut self, _: &View, _: &[StepRecord]) -> std::io::Result<Control> {
+            Ok(Control::Continue)
+        }
+    }
+
+    /// The default footing by Newton to 500 kPa (plastic under the footing's
+    /// edge), then the next 5 kPa step solved to half way: a plastic state
+    /// with an increment on the grid.
+    fn plastic_state(mode: &str, evs: bool) -> (Solver<Tresca, 4>, Newton<Tresca>) {
+        let case = Case::default_case(&[
+            format!("solver.mode={mode}"),
+            format!("solver.evs={evs}"),
+            "solver.scheme=implicit".into(),
+            "load.increment=20e3".into(),
+            "load.max=500e3".into(),
+        ])
+        .unwrap();
+        let set = setup(&case, std::path::Path::new("default")).unwrap();
+        let (loading, newton) = (set.loading.clone(), set.newton);
+        let (mut s, _) = set.build::<Tresca, 4>();
+        let mut driver = Newton::new(&s, newton);
+        let (_, stop) = loading::run(&mut s, &mut driver, &loading, &mut Quiet).unwrap();
+        assert_eq!(stop, loading::StopReason::MaxLoad);
+        s.loads.pressure = 505e3;
+        driver.begin(&mut s, 0.0);
+        let r = driver.evaluate(&mut s);
+        driver.iterate(&mut s, r, &mut None).expect("a Newton step");
+        (s, driver)
+    }
+
+    /// The residual per equation at the increment `du`.
+    fn residual(n: &mut Newton<Tresca>, s: &mut Solver<Tresca, 4>, du: &[[f64; 2]]) -> Vec<f64> {
+        s.grid.du.copy_from_slice(du);
+        n.evaluate(s);
+        n.gather_residual(s);
+        n.residual.clone()
+    }
+
+    /// K v by central differences of R, against the assembled K v, on a
+    /// plastic state: the material tangent alone (small strain, no EVS),
+    /// with EVS's coupling, and with the stress rotation (large).
+    #[test]
+    fn the_assembled_tangent_is_the_derivative_of_the_residual() {
+        for (mode, evs) in [("small", false), ("small", true), ("large", true)] {
+            let (mut s, mut n) = plastic_state(mode, evs);
+            assert!(
+                s.state.iter().any(|st| Tresca::plastic_strain(st) > 0.0),
+                "{mode}: no plastic particle"
+            );
+            let du = s.grid.du.clone();
+            // K at du, and a direction over the free dofs
+            s.grid.du.copy_from_slice(&du);
+            n.evaluate(&mut s);
+            n.assemble(&s);
+            let m = n.pattern.n_eq;
+            let v: Vec<f64> = (0..m)
+                .map(|k| ((k * 7919 % 101) as f64 / 50.0) - 1.0)
+                .collect();
+            let mut kv = vec![0.0; m];
+            let p = &n.pattern;
+            for j in 0..m {
+                for at in p.col_ptr[j]..p.col_ptr[j + 1] {
+                    kv[p.row_idx[at]] += n.values[at] * v[j];
+                }
+            }
+            // a step small against the increment, so that no particle
+            // changes its return's region
+            let scale = du.iter().map(|d| d[0].hypot(d[1])).fold(0.0, f64::max);
+            let eps = 1e-7 * scale;
+            let shifted = |sign: f64| {
+                let mut d = du.clone();
+                for (node, dd) in d.iter_mut().enumerate() {
+                    for k in 0..2 {
+                        let e = n.pattern.eq[2 * node + k];
+                        if e != NONE {
+                            dd[k] += sign * eps * v[e as usize];
+                        }
+                    }
+                }
+                d
+            };
+            let (up, down) = (shifted(1.0), shifted(-1.0));
+            let r_up = residual(&mut n, &mut s, &up);
+            let r_down = residual(&mut n, &mut s, &down);
+            // R = F_ext - F_int: dR/du v = -K v
+            let (mut err, mut norm) = (0.0f64, 0.0f64);
+            for k in 0..m {
+                let fd = -(r_up[k] - r_down[k]) / (2.0 * eps);
+                err = err.max((fd - kv[k]).abs());
+                norm = norm.max(kv[k].abs());
+            }
+            assert!(
+                err < 1e-5 * norm,
+                "{mode}, evs {evs}: |K v - dF/du v| = {err:e} of {norm:e}"
+            );
+        }
+    }
 }

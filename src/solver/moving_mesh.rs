@@ -28,8 +28,9 @@ pub struct MovingMesh {
     start: f64,
 }
 
-/// Below this share of its first height the compressed zone is too fine to
-/// trust (and soon folds).
+/// Below this share of its first height the squeezed zone is refused: the
+/// explicit time step follows its cells down (four times shorter at a
+/// quarter), and cells squeezed further soon fold.
 pub const MIN_SQUEEZE: f64 = 0.25;
 
 /// Why the mesh cannot follow the body.
