@@ -88,7 +88,7 @@ def main():
         a_rows[s]["qu_over_c"] == b_rows[s]["qu_over_c"] and a_rows[s]["settlement_m"] == b_rows[s]["settlement_m"]
         for s in a_rows)
     check(same, "the same q_u/c and settlement for every seed, local and on the scheduler")
-    check(all(r["status"] == "ok" for r in a_rows.values()), "every realisation reached an ultimate load")
+    check(all(r["status"].startswith("ok") for r in a_rows.values()), "every realisation reached an ultimate load")
     s = json.load(open(os.path.join(remote, "summary.json")))
     check(all(k in s for k in ("mean_nc", "cov_nc", "mean_nc_ci95")), "summary.json has mean_nc, cov_nc and the interval")
     for png in ("histogram.png", "convergence.png"):

@@ -47,6 +47,9 @@ def main():
         for key in ("qu_over_c", "error", "wall_s", "time_steps", "particle_steps_per_s"):
             if key in ("qu_over_c", "error") and allow_no_qu and r.get("status") == "no ultimate load reached":
                 continue
+            # Newton iterations have no time-step speed
+            if key == "particle_steps_per_s" and r.get(key) == "":
+                continue
             try:
                 v = float(r[key])
             except (KeyError, ValueError):

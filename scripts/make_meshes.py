@@ -7,7 +7,8 @@
 
 Each mesh is meshes/footing-<quad|tri>.geo at cell size h, written as
 <out>/footing-<kind>-<h>.msh; --body and --wall mesh footing-body.geo (quads
-and triangles) and wall.geo (quads) as <out>/<geo>-<kind>-<h>.msh;
+and triangles) and wall.geo (quads) as <out>/<geo>-<kind>-<h>.msh; --full meshes footing-body-full.geo
+(quads, the whole domain);
 --graded KIND H E meshes footing-body.geo in quads or triangles at h = H,
 graded to cells of E at the footing's edge, as
 <out>/footing-body-graded-<kind>-<H>-<E>.msh; --tall H A [T] meshes it in
@@ -74,12 +75,14 @@ def main():
                     help="footing-body.geo in quads at cell size H with AIR m of air above the soil "
                          "(and a footing T m thick)")
     ap.add_argument("--wall", type=float, nargs="*", default=None, help="cell sizes of wall.geo, in quads")
+    ap.add_argument("--full", type=float, nargs="*", default=None,
+                    help="cell sizes of footing-body-full.geo (the whole domain), in quads")
     ap.add_argument("--format", default="4.1", choices=["4.1", "2.2"])
     ap.add_argument("--binary", action="store_true")
     ap.add_argument("--out", default=MESHES)
     a = ap.parse_args()
-    if all(v is None for v in (a.quad, a.tri, a.body, a.wall, a.graded, a.tall)):
-        a.quad, a.tri, a.body, a.wall = [1.0, 0.5, 0.2], [0.5], [0.2], [0.2]
+    if all(v is None for v in (a.quad, a.tri, a.body, a.wall, a.graded, a.tall, a.full)):
+        a.quad, a.tri, a.body, a.wall, a.full = [1.0, 0.5, 0.2], [0.5], [0.2], [0.2], [0.2]
         a.graded = [["quad", "0.2", "0.05"], ["tri", "0.2", "0.025"]]
         a.tall = [["0.2", "4"], ["0.2", "4", "2.4"]]
     os.makedirs(a.out, exist_ok=True)
@@ -98,6 +101,8 @@ def main():
         print(make("quad", h, a.out, a.format, a.binary, geo="footing-body", air=air, thickness=t), file=sys.stderr)
     for h in a.wall or []:
         print(make("quad", h, a.out, a.format, a.binary, geo="wall"), file=sys.stderr)
+    for h in a.full or []:
+        print(make("quad", h, a.out, a.format, a.binary, geo="footing-body-full"), file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,9 @@ of this machine's cores (one thread each) by default, or on the cluster at
 
 Writes DIR/montecarlo.csv, a row per realisation as it ends: seed,
 qu_over_c (N_c = q_u / mean c, mpm's one q_u: src/solver/limit.rs),
-settlement, newton_iterations, wall_s, status. A failed run stays in the
+settlement, newton_iterations, wall_s, status ("ok", or "ok; then: ..."
+for a run that read its q_u and later stopped on an error, such as the
+soil heaving off the mesh after the collapse). A failed run stays in the
 table with its status, and is counted: the statistics over the others
 would be biased towards the realisations that reached a collapse, so they
 are printed with a warning, and summary.json holds `failed` and
@@ -59,11 +61,13 @@ def realise(mpm, case, sets, seed):
         s = json.load(open(path))
         q = common.answer(s)
         row.update(settlement_m=s.get("settlement_m", ""), newton_iterations=s.get("newton_iterations", ""))
-        if r.returncode != 0 or not q:
+        if not q:
             row["status"] = (r.stderr.strip().splitlines() or ["no ultimate load reached"])[-1]
         else:
+            # q_u comes from states in equilibrium before the run's end; a run
+            # the soil then carried off the mesh still read it (the note says so)
             row["qu_over_c"] = f"{q:.6f}"
-            row["status"] = "ok"
+            row["status"] = "ok" if r.returncode == 0 else "ok; then: " + s["stop"].get("message", s["stop"]["reason"])
         return row
 
 
@@ -153,6 +157,8 @@ def main():
     from dask.distributed import Client, LocalCluster, as_completed
     if a.scheduler:
         client, cluster = Client(a.scheduler), None
+        # the realisations read q_u with common.answer: the workers need it
+        client.upload_file(common.__file__)
     else:
         cluster = LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)
@@ -183,8 +189,8 @@ def main():
             cluster.close()
     wall = time.perf_counter() - start
     rows = [done[s] for s in sorted(done) if a.seed <= s < a.seed + a.n]
-    values = [float(r["qu_over_c"]) for r in rows if r["status"] == "ok" and r["qu_over_c"]]
-    failed_seeds = [int(r["seed"]) for r in rows if r["status"] != "ok"]
+    values = [float(r["qu_over_c"]) for r in rows if r["status"].startswith("ok") and r["qu_over_c"]]
+    failed_seeds = [int(r["seed"]) for r in rows if not r["status"].startswith("ok")]
     failed = len(failed_seeds)
     if not values:
         sys.exit(f"no realisation reached an ultimate load ({failed} failed)")

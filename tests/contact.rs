@@ -279,8 +279,21 @@ fn footing_on_elastic_soil(motion: &str, rest: &str) -> Case {
 
 /// The same in strain `mode`.
 fn footing_in_mode(motion: &str, rest: &str, mode: &str) -> Case {
+    let text = footing_text(&footing_body(motion), rest, mode);
+    Case::parse(std::path::Path::new("footing.toml"), &text, &[]).unwrap()
+}
+
+/// The half footing's [[bodies]] table, its motion `motion`.
+fn footing_body(motion: &str) -> String {
+    format!(
+        "[[bodies]]\ngroup = \"footing\"\ntype = \"rigid\"\ndensity = 2400.0\ncontact = \"frictionless\"\n{motion}\n"
+    )
+}
+
+/// The case of [`footing_in_mode`] with these [[bodies]] tables.
+fn footing_text(bodies: &str, rest: &str, mode: &str) -> String {
     let mesh = common::root().join("meshes/footing-body-quad-0.2.msh");
-    let text = format!(
+    format!(
         r#"
 [mesh]
 file = "{}"
@@ -290,12 +303,7 @@ model = "elastic"
 E = 20e6
 nu = 0.3
 density = 1800.0
-[[bodies]]
-group = "footing"
-type = "rigid"
-density = 2400.0
-contact = "frictionless"
-{motion}
+{bodies}
 [[fixities]]
 group = "symmetry"
 x = true
@@ -319,8 +327,7 @@ every = 1
 {rest}
 "#,
         mesh.display()
-    );
-    Case::parse(std::path::Path::new("footing.toml"), &text, &[]).unwrap()
+    )
 }
 
 /// The footing's weight per metre of the half model: 1 m x 0.4 m of
@@ -345,25 +352,148 @@ fn a_free_rigid_footing_rests_on_the_soil_with_its_weight() {
 }
 
 #[test]
-fn a_free_or_loaded_rigid_body_is_warned_that_it_does_not_turn() {
-    let warned = |motion: &str, rest: &str| {
+fn a_body_on_a_symmetry_plane_only_translates_and_one_told_to_turn_there_is_refused() {
+    let turns = |motion: &str, rest: &str| {
         let case = footing_on_elastic_soil(motion, rest);
-        let setup = mpm::case::problem::setup(&case, std::path::Path::new("turn.toml")).unwrap();
-        let p = &setup.problem;
-        mpm::case::problem::warnings(&case, &p.mesh, &p.materials)
-            .iter()
-            .any(|w| w.contains("\"footing\"") && w.contains("translate only"))
+        mpm::case::problem::setup(&case, std::path::Path::new("turn.toml"))
+            .map(|s| s.problem.bodies[0].turns)
     };
-    assert!(warned("", ""));
-    assert!(warned(
-        "force = [0.0, -1.0]",
-        "[load]\nincrement = 50e3\nmax = 100e3"
-    ));
-    // a driven body's motion is prescribed, turning included
-    assert!(!warned(
-        "velocity = [0.0, -1.0]",
-        "[displacement]\nincrement = 0.01\nmax = 0.02"
-    ));
+    let load = "[load]\nincrement = 50e3\nmax = 100e3";
+    // the half-footing's side is on the symmetry plane
+    assert!(!turns("", "").unwrap());
+    assert!(!turns("force = [0.0, -1.0]", load).unwrap());
+    let e = turns("force = [0.0, -1.0]\nrotation = true", load)
+        .unwrap_err()
+        .to_string();
+    for want in [
+        "bodies[0].rotation",
+        "\"footing\"",
+        "symmetry plane",
+        "\"symmetry\"",
+    ] {
+        assert!(e.contains(want), "{e}: no {want}");
+    }
+    // a driven body's motion is prescribed: it turns only about a pivot
+    let text = footing_text(
+        &footing_body("velocity = [0.0, -1.0]\nrotation = true"),
+        "[displacement]\nincrement = 0.01\nmax = 0.02",
+        "small",
+    );
+    let e = Case::parse(std::path::Path::new("turn.toml"), &text, &[]);
+    assert!(e.is_err_and(|e| {
+        e.to_string()
+            .contains("rotation is for a free or loaded body")
+    }));
+}
+
+/// The whole-domain footing (meshes/footing-body-full) on elastic soil,
+/// weightless, under two 50 kPa load steps at eccentricity `e`.
+fn eccentric_on_elastic_soil(e: f64) -> mpm::output::summary::Summary {
+    let mesh = common::root().join("meshes/footing-body-full-quad-0.2.msh");
+    let text = format!(
+        r#"
+[mesh]
+file = "{}"
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 20e6
+nu = 0.3
+density = 1800.0
+[[bodies]]
+group = "footing"
+type = "rigid"
+density = 2400.0
+contact = "frictionless"
+force = [0.0, -1.0]
+eccentricity = {e}
+[[fixities]]
+group = "sides"
+x = true
+[[fixities]]
+group = "bottom"
+x = true
+y = true
+[load]
+increment = 50e3
+max = 100e3
+[solver]
+evs = false
+force_tolerance = 1e-4
+energy_tolerance = 1e-4
+[output]
+every = 0
+"#,
+        mesh.display()
+    );
+    let case = Case::parse(std::path::Path::new("eccentric.toml"), &text, &[]).unwrap();
+    common::run_quietly(
+        &case,
+        std::path::Path::new("eccentric.toml"),
+        &format!("eccentric-{e}"),
+    )
+    .0
+}
+
+#[test]
+fn an_eccentric_load_turns_the_footing_and_the_soil_balances_its_moment() {
+    let (centred, eccentric) = (
+        eccentric_on_elastic_soil(0.0),
+        eccentric_on_elastic_soil(0.25),
+    );
+    let b = &eccentric.bodies[0];
+    let (f, m, turned) = (b.force.unwrap(), b.moment.unwrap(), b.rotation.unwrap());
+    // 100 kPa over B = 2 m, 0.25 m right of the centre: the soil pushes
+    // back as much, and its moment balances the load's, e F
+    let load = 100e3 * 2.0;
+    assert!((f[1] / load - 1.0).abs() < 1e-3, "{f:?}");
+    assert!(
+        (m / (0.25 * load) - 1.0).abs() < 1e-3,
+        "{m} against {}",
+        0.25 * load
+    );
+    // clockwise: the loaded side goes down
+    assert!(turned < 0.0, "{turned}");
+    // centred on a symmetric mesh, it does not turn but by rounding
+    let still = centred.bodies[0].rotation.unwrap();
+    assert!(
+        still.abs() < 1e-6 * turned.abs(),
+        "{still} against {turned}"
+    );
+}
+
+/// The half footing under a force, and the air around it as a held lid:
+/// the two bodies share the nodes at the footing's corner.
+fn footing_and_lid(lid_first: bool) -> mpm::output::summary::Summary {
+    let footing = footing_body("force = [0.0, -1.0]");
+    let lid = "[[bodies]]\ngroup = \"air\"\ntype = \"rigid\"\ndensity = 2400.0\ncontact = \"frictionless\"\nvelocity = [0.0, 0.0]\nseparation = false\n".to_string();
+    // the bodies as the case lists them: this order, or the other
+    let bodies = if lid_first {
+        [lid, footing]
+    } else {
+        [footing, lid]
+    };
+    let load = "[load]\nincrement = 100e3\nmax = 200e3";
+    let text = footing_text(&bodies.concat(), load, "small");
+    let case = Case::parse(std::path::Path::new("lid.toml"), &text, &[]).unwrap();
+    let name = format!("lid-{lid_first}");
+    common::run_quietly(&case, std::path::Path::new("lid.toml"), &name).0
+}
+
+#[test]
+fn two_bodies_at_one_node_give_the_same_bits_in_either_order() {
+    let (a, b) = (footing_and_lid(false), footing_and_lid(true));
+    let force = |s: &mpm::output::summary::Summary, name: &str| {
+        let b = s.bodies.iter().find(|b| b.name == name).unwrap();
+        (b.force.unwrap(), b.displacement)
+    };
+    for name in ["footing", "air"] {
+        assert_eq!(force(&a, name), force(&b, name), "{name}");
+    }
+    // the lid is in contact: bonded, it holds the soil that settles beside
+    // the footing up
+    assert!(force(&a, "air").0[1] < 0.0, "{:?}", force(&a, "air"));
+    assert_eq!(a.settlement_m.to_bits(), b.settlement_m.to_bits());
 }
 
 #[test]

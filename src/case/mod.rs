@@ -97,6 +97,19 @@ pub struct BodyEntry {
     /// their pressure times the body's width.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub force: Option<[f64; 2]>,
+    /// With a velocity: the body turns about this point, the displacement
+    /// steps moving its point farthest from it, first along the velocity
+    /// (a wall turning about its toe).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pivot: Option<[f64; 2]>,
+    /// With a force: where it acts, m across its direction from the body's
+    /// centre of mass (to the right of a downward force is +x).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eccentricity: Option<f64>,
+    /// A free or loaded body turns under the moments on it (default), but
+    /// on a symmetry plane, where it only translates.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<bool>,
     #[serde(default = "tied")]
     pub contact: ContactKind,
     /// Coulomb's mu.

@@ -416,9 +416,43 @@ fn rigid_bodies(
         };
         let motion = match (b.velocity, b.force) {
             (Some([0.0, 0.0]), _) => Motion::Held,
-            (Some(v), _) => Motion::Driven { direction: unit(v) },
-            (None, Some(f)) => Motion::Force { direction: unit(f) },
+            (Some(v), _) => match b.pivot {
+                Some(pivot) => Motion::Turned {
+                    pivot,
+                    direction: unit(v),
+                },
+                None => Motion::Driven { direction: unit(v) },
+            },
+            (None, Some(f)) => Motion::Force {
+                direction: unit(f),
+                eccentricity: b.eccentricity.unwrap_or(0.0),
+            },
             (None, None) => Motion::Free,
+        };
+        // a fixity on the body's nodes is a symmetry plane through it
+        let plane = case.fixities.iter().find(|f| {
+            (f.x || f.y)
+                && mesh.group_nodes(&f.group).is_some_and(|nodes| {
+                    set.cells.iter().any(|&c| {
+                        mesh.cells[c as usize][..mesh.kinds[c as usize].nodes()]
+                            .iter()
+                            .any(|n| nodes.contains(n))
+                    })
+                })
+        });
+        let free = matches!(motion, Motion::Force { .. } | Motion::Free);
+        let turns = match (b.rotation, plane) {
+            (Some(true), Some(f)) if free => {
+                return Err(bad(
+                    &format!("bodies[{i}].rotation"),
+                    format!(
+                        "body {g:?} lies on the symmetry plane of fixity group {:?}: half a body cannot turn; set rotation = false, or mesh the whole body",
+                        f.group
+                    ),
+                ));
+            }
+            (Some(r), _) => r && free,
+            (None, plane) => free && plane.is_none(),
         };
         let interface = match b.contact {
             ContactKind::Tied => Interface::Tied,
@@ -432,6 +466,7 @@ fn rigid_bodies(
             name: g.clone(),
             interface,
             motion,
+            turns,
             x: p.x,
             volume: p.volume,
             mass: p.mass,
@@ -467,14 +502,6 @@ pub fn warnings(case: &Case, mesh: &Mesh, materials: &[AnyModel]) -> Vec<String>
             .fold(f64::NEG_INFINITY, f64::max);
         if soil_top >= top {
             w.push("large deformation with no empty cells above the material: heaving particles will leave the mesh; add an air layer (mesh.block.air, or empty cells in Gmsh)".into());
-        }
-    }
-    for b in &case.bodies {
-        if b.kind == super::BodyKind::Rigid && b.velocity.is_none() {
-            w.push(format!(
-                "body {:?} is a free or loaded rigid body, and rigid bodies translate only: it does not turn, whatever the moment of the soil's push (right on a symmetry plane through it, wrong under an eccentric load)",
-                b.group
-            ));
         }
     }
     if case.solver.adaptive_damping

@@ -507,6 +507,56 @@ impl Case {
                             return bad(&path(k), format!("body {g:?}: {k} = {v:?} is not finite"));
                         }
                     }
+                    for (k, v) in [
+                        ("pivot", b.pivot),
+                        ("eccentricity", b.eccentricity.map(|e| [e, 0.0])),
+                    ] {
+                        if let Some(v) = v
+                            && !(v[0].is_finite() && v[1].is_finite())
+                        {
+                            return bad(&path(k), format!("body {g:?}: {k} is not finite"));
+                        }
+                    }
+                    if b.pivot.is_some() && !b.velocity.is_some_and(|v| v != [0.0; 2]) {
+                        return bad(
+                            &path("pivot"),
+                            format!(
+                                "body {g:?}: a pivot is for a body the displacement steps turn: give it a velocity, the first direction of its point farthest from the pivot"
+                            ),
+                        );
+                    }
+                    if b.pivot.is_some() && b.moving_mesh {
+                        return bad(
+                            &path("pivot"),
+                            format!(
+                                "body {g:?}: the mesh follows a translating body only, not one turning about a pivot"
+                            ),
+                        );
+                    }
+                    if b.eccentricity.is_some() && b.force.is_none() {
+                        return bad(
+                            &path("eccentricity"),
+                            format!(
+                                "body {g:?}: an eccentricity is where a force acts: give the body a force"
+                            ),
+                        );
+                    }
+                    if b.rotation.is_some() && b.velocity.is_some() {
+                        return bad(
+                            &path("rotation"),
+                            format!(
+                                "body {g:?}: rotation is for a free or loaded body; a driven one turns about a pivot"
+                            ),
+                        );
+                    }
+                    if b.eccentricity.is_some_and(|e| e != 0.0) && b.rotation == Some(false) {
+                        return bad(
+                            &path("eccentricity"),
+                            format!(
+                                "body {g:?}: an eccentric force on a body that cannot turn (rotation = false) has a moment nothing takes"
+                            ),
+                        );
+                    }
                     if b.velocity.is_some_and(|v| v != [0.0; 2]) && driven.replace(i).is_some() {
                         return bad(
                             &path("velocity"),

@@ -68,8 +68,7 @@ fn remove_stale_frames(dir: &Path) -> io::Result<()> {
 
 pub const REACTIONS_CSV_HEADER: &str = "load_step,group,reaction_x_kn_per_m,reaction_y_kn_per_m\n";
 
-pub const BODY_CSV_HEADER: &str =
-    "load_step,body,type,force_x_kn_per_m,force_y_kn_per_m,displacement_x_m,displacement_y_m\n";
+pub const BODY_CSV_HEADER: &str = "load_step,body,type,force_x_kn_per_m,force_y_kn_per_m,displacement_x_m,displacement_y_m,moment_kn,rotation_rad\n";
 
 /// A body's force and displacement after a step, as `bodies.csv` and
 /// `summary.json` give them.
@@ -84,6 +83,12 @@ pub struct BodyState {
     /// Since the self-weight stage: a rigid body's, or the mass-weighted
     /// mean of a deformable body's particles, m.
     pub displacement: [f64; 2],
+    /// A rigid body's: the soil's moment on it about its centre of mass,
+    /// N (counter-clockwise), and the angle it turned, rad.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub moment: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<f64>,
 }
 
 /// Every body's state in `view`.
@@ -97,6 +102,8 @@ pub fn body_states(view: &View, deformable: &[(String, u16)]) -> Vec<BodyState> 
             kind: "rigid",
             force: Some(b.force),
             displacement: b.displacement,
+            moment: Some(b.moment),
+            rotation: Some(b.angle),
         })
         .collect();
     let p = view.particles;
@@ -112,6 +119,8 @@ pub fn body_states(view: &View, deformable: &[(String, u16)]) -> Vec<BodyState> 
             kind: "deformable",
             force: None,
             displacement: [u[0] / mass, u[1] / mass],
+            moment: None,
+            rotation: None,
         });
     }
     out
@@ -422,9 +431,20 @@ impl RunFolder {
                 let f = b.force.map_or([String::new(), String::new()], |f| {
                     [format!("{}", f[0] / 1e3), format!("{}", f[1] / 1e3)]
                 });
+                let opt = |v: Option<f64>, scale: f64| {
+                    v.map_or(String::new(), |v| format!("{}", v * scale))
+                };
                 self.body_rows.push_str(&format!(
-                    "{},{},{},{},{},{},{}\n",
-                    r.load_step, b.name, b.kind, f[0], f[1], b.displacement[0], b.displacement[1]
+                    "{},{},{},{},{},{},{},{},{}\n",
+                    r.load_step,
+                    b.name,
+                    b.kind,
+                    f[0],
+                    f[1],
+                    b.displacement[0],
+                    b.displacement[1],
+                    opt(b.moment, 1e-3),
+                    opt(b.rotation, 1.0)
                 ));
             }
             write_atomic(&self.dir.join("bodies.csv"), |w| {

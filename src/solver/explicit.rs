@@ -195,21 +195,20 @@ impl Explicit {
         self.particle_to_grid(s);
         s.external_forces();
         if !s.bodies.is_empty() {
-            s.bodies.scatter(&s.mesh);
-            s.bodies.normals::<NODES>(
-                &s.mesh,
-                &s.layout,
-                &s.particles,
-                &s.shape,
-                &s.grid.is_active,
-            );
             // a driven body moves over the ramp of a displacement step
             let speed = if self.ramp_steps > 0 {
                 self.pending_settlement / self.dt
             } else {
                 0.0
             };
-            s.bodies.drive(speed);
+            s.bodies.prepare::<NODES>(
+                &s.mesh,
+                &s.layout,
+                &s.particles,
+                &s.shape,
+                &s.grid.is_active,
+                speed,
+            );
         }
         lap(|t| &mut t.p2g, &mut self.timing);
         self.grid_update(s)?;
@@ -417,6 +416,7 @@ impl Explicit {
                 mass,
                 free,
                 active: &g.is_active,
+                x: &s.mesh.nodes,
             };
             let out_of_balance = |n: usize| {
                 [
@@ -531,6 +531,7 @@ impl Explicit {
                 mass,
                 free,
                 active: &g.is_active,
+                x: &s.mesh.nodes,
             };
             s.bodies
                 .on_velocities(&soil, &mut self.velocity, &mut g.du, &mut g.u, dt);

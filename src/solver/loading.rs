@@ -195,12 +195,7 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
     /// Whether settlement steps drive the loading: prescribed nodes, or a
     /// rigid body given a velocity.
     pub fn displacement_controlled(&self) -> bool {
-        !self.loads.prescribed.is_empty()
-            || self
-                .bodies
-                .list
-                .iter()
-                .any(|b| matches!(b.motion, super::contact::Motion::Driven { .. }))
+        !self.loads.prescribed.is_empty() || self.bodies.list.iter().any(|b| b.motion.prescribed())
     }
 }
 
