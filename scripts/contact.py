@@ -6,9 +6,13 @@
   0.2 m triangles graded to 0.025 m (and the smooth one on 0.2 m quads
   throughout): q_u/c from the plateau of the reaction against pi + 2;
 - a smooth rigid wall moved away from and into Tresca soil: the thrust
-  against Rankine's active (tension cut off) and passive thrusts.
+  against Rankine's active (tension cut off) and passive thrusts; and one
+  turned about its toe, against the same and the translating wall's;
+- a rigid footing on the whole domain under a load at e = 0, B/12 and B/6,
+  free to turn: q_u/c against Meyerhof's (pi + 2)(1 - 2e/B), and against
+  the centred run on the same mesh.
 
-    python3 scripts/contact.py                 # all, 2 at a time (25 minutes)
+    python3 scripts/contact.py                 # all, 2 at a time (35 minutes)
     python3 scripts/contact.py --only wall     # the walls alone
     python3 scripts/contact.py --band wall-active:87.3:88.2   # exit 1 outside
     python3 scripts/contact.py --penetration   # the rough footing to a settlement of B
@@ -46,7 +50,14 @@ SPECS = [
     ("footing-smooth-uniform-quad", "footing-rigid-smooth.toml", [UNIFORM]),
     ("wall-active", "wall-active.toml", []),
     ("wall-passive", "wall-passive.toml", []),
+    ("wall-active-rotating", "wall-active-rotating.toml", []),
+    ("eccentric-0", "footing-rigid-eccentric.toml", ["bodies.0.eccentricity=0.0"]),
+    ("eccentric-b12", "footing-rigid-eccentric.toml", [f"bodies.0.eccentricity={2 / 12!r}"]),
+    ("eccentric-b6", "footing-rigid-eccentric.toml", [f"bodies.0.eccentricity={2 / 6!r}"]),
 ]
+# Meyerhof's effective width B' = B - 2e: q_u / c = (pi + 2) (1 - 2e / B)
+# over the whole B = 2 m
+MEYERHOF = {"eccentric-0": 1.0, "eccentric-b12": 1 - 2 / 12, "eccentric-b6": 1 - 2 / 6}
 
 
 def main():
@@ -71,7 +82,7 @@ def main():
             value, ref = r.get("thrust_kn_per_m"), r.get("rankine_kn_per_m")
             what = "thrust kN/m"
         else:
-            value, ref = r.get("qu_over_c"), common.PI2
+            value, ref = r.get("qu_over_c"), common.PI2 * MEYERHOF.get(name, 1.0)
             what = "q_u/c"
         err = 100 * (value / ref - 1) if value and ref else float("nan")
         rows.append({"run": name, "measure": what, "value": value, "reference": ref,
@@ -99,6 +110,14 @@ def main():
             bad.append(f"{name}: {v} outside [{lo}, {hi}]")
     for m in bad:
         print("FAILED", m)
+    # the eccentric footings against the centred one on the same mesh: the
+    # mesh's error cancels, Meyerhof's rule is left
+    q0 = next((r["value"] for r in rows if r["run"] == "eccentric-0"), None)
+    for r in rows:
+        if q0 and r["run"] in MEYERHOF and r["run"] != "eccentric-0" and r["value"]:
+            ratio = r["value"] / q0
+            print(f"{r['run']}: q_u(e) / q_u(0) = {ratio:.4f} against Meyerhof's {MEYERHOF[r['run']]:.4f} "
+                  f"({100 * (ratio / MEYERHOF[r['run']] - 1):+.2f}%)")
     feet = [r for (n, _, _, _), r in zip(specs, results) if n.startswith("footing")]
     if feet:
         common.plot_curves(feet, os.path.join(a.out, "footing.png"), "rigid footing in contact, 0.2 m cells graded at the edge",
