@@ -148,6 +148,35 @@ fn a_plunge_then_stiffening_is_the_collapse_and_both_schemes_read_it() {
 }
 
 #[test]
+fn a_long_load_step_does_not_jump_the_turn() {
+    // Gmsh's 0.2 m quads by Newton in large deformation: 20 kPa steps read
+    // what 5 kPa steps read (5.1813), because a step that more than
+    // doubles the slope is cut (loading.rs, BEND); uncut, 20 kPa steps
+    // stepped over the turn and read 5.20
+    let go = |increment: f64| {
+        let mesh = common::root().join("meshes/footing-quad-0.2.msh");
+        let case = Case::default_case(&[
+            format!("mesh.file={}", mesh.display()),
+            "solver.scheme=implicit".into(),
+            format!("load.increment={increment}"),
+            "stop.steps_after_collapse=2".into(),
+            "output.particles=false".into(),
+            "output.grid=false".into(),
+        ])
+        .unwrap();
+        let name = format!("long-step-{increment}");
+        common::run_quietly(&case, Path::new("default"), &name).0
+    };
+    let (short, long) = (go(5e3), go(20e3));
+    let [lo, hi] = short.qu_bracket.unwrap().map(Option::unwrap);
+    let q = long.qu_over_c.unwrap();
+    assert!(
+        (lo - 1e-9..=hi + 1e-9).contains(&q),
+        "20 kPa steps: {q}, 5 kPa steps: [{lo}, {hi}]"
+    );
+}
+
+#[test]
 fn a_steep_curve_past_half_a_cell_a_step_is_no_collapse() {
     // soft elastic soil in large deformation: 25 kPa steps, the floor of
     // the cuts, move its nodes by more than half a cell; such a step is
