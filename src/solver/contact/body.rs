@@ -100,8 +100,9 @@ pub struct RigidBody {
     /// Since the stage began: the centre's, and the angle turned.
     pub displacement: [f64; 2],
     pub angle: f64,
-    /// The soil's force on the body in the last step, N/m, every pass of
-    /// the contact, and its moment about the centre, N.
+    /// The soil's force on the body in the last step, N/m (the impulse of
+    /// the acceleration pass, the one that moves momentum), and its moment
+    /// about the centre, N.
     pub force: [f64; 2],
     pub moment: f64,
     /// A turned body's signed lever: omega = speed / lever, and the

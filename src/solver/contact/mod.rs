@@ -7,7 +7,8 @@
 //! 2. [`Bodies::on_accelerations`], once the grid's accelerations are
 //!    known: the soil's trial velocities corrected against the bodies;
 //! 3. [`Bodies::on_velocities`], on the velocities re-mapped from the
-//!    particles (MUSL): the same correction kept, and the gaps opened;
+//!    particles (MUSL): the same correction kept on the kinematics (no
+//!    momentum moves here), and the gaps opened;
 //! 4. [`Bodies::advance`], after the particles moved: the bodies move.
 //!
 //! A rigid body keeps particles of its own, outside the soil's field, and a
@@ -219,7 +220,9 @@ impl Bodies {
 
     /// Step 3, on the nodal velocities re-mapped from the particles (MUSL):
     /// the same correction, with the displacement increments that follow.
-    /// Its impulse is the bodies' too.
+    /// No particle's velocity changes here (step 2 updated them), so this
+    /// moves no momentum: it corrects the kinematics, and is no force on
+    /// the bodies (counted as one, it read a penetrating footing 5% high).
     pub fn on_velocities(
         &mut self,
         soil: &SoilNodes,
@@ -241,7 +244,6 @@ impl Bodies {
                 else {
                     continue;
                 };
-                b.push([-m * dv[0] / dt, -m * dv[1] / dt], soil.x[n]);
                 if !self.hit[n] {
                     self.hit[n] = true;
                     self.touched.push(n as u32);
