@@ -77,7 +77,7 @@ fn slide(case: &Case, theta: f64, t1: f64, t2: f64) -> f64 {
 #[test]
 fn a_block_slides_down_an_incline_at_g_sin_minus_mu_g_cos() {
     let g = 9.81;
-    // measured: frictionless to 1e-5, -0.008% at 30 degrees and mu 0.3,
+    // measured: frictionless to 1e-5, +0.017% at 30 degrees and mu 0.3,
     // +0.029% at 45 degrees and mu 0.5 (-0.31% and -0.90% before each
     // node kept its gap)
     for (theta_deg, mu, tolerance) in [(30.0f64, 0.0, 1e-4), (30.0, 0.3, 0.01), (45.0, 0.5, 0.01)] {

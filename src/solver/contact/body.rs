@@ -108,10 +108,6 @@ pub struct RigidBody {
     /// A turned body's signed lever: omega = speed / lever, and the
     /// travel of its farthest point is angle times lever.
     lever: f64,
-    /// Its faces where it is now: the edges of its cells that no other of
-    /// its cells shares and the mesh's boundary does not hold, each
-    /// ordered so that its outward normal is (dy, -dx) / length.
-    pub faces: Vec<[[f64; 2]; 2]>,
     /// Per mesh node: the volume gradient where the body has particles,
     /// pointing out of the body, as long as its boundary at the node.
     pub(super) grad: Vec<[f64; 2]>,
@@ -168,10 +164,8 @@ impl RigidBody {
             .zip(&spec.mass)
             .map(|(x, m)| m * ((x[0] - centre[0]).powi(2) + (x[1] - centre[1]).powi(2)))
             .sum();
-        let faces = faces(mesh, &spec.cell);
         let n = mesh.n_nodes();
         RigidBody {
-            faces,
             total_mass,
             inertia,
             width: hi - lo,
@@ -401,8 +395,7 @@ impl RigidBody {
         self.displacement[1] += d[1];
         self.angle += dtheta;
         if large && dtheta == 0.0 {
-            let points = self.x.iter_mut().chain(self.faces.iter_mut().flatten());
-            for x in points {
+            for x in &mut self.x {
                 x[0] += d[0];
                 x[1] += d[1];
             }
@@ -410,12 +403,10 @@ impl RigidBody {
             self.centre[1] += d[1];
         } else if large {
             let (s, c) = dtheta.sin_cos();
-            let centre = self.centre;
-            let points = self.x.iter_mut().chain(self.faces.iter_mut().flatten());
-            for x in points {
-                let r = [x[0] - centre[0], x[1] - centre[1]];
-                x[0] = centre[0] + c * r[0] - s * r[1] + d[0];
-                x[1] = centre[1] + s * r[0] + c * r[1] + d[1];
+            for x in &mut self.x {
+                let r = [x[0] - self.centre[0], x[1] - self.centre[1]];
+                x[0] = self.centre[0] + c * r[0] - s * r[1] + d[0];
+                x[1] = self.centre[1] + s * r[0] + c * r[1] + d[1];
             }
             self.centre[0] += d[0];
             self.centre[1] += d[1];
@@ -442,85 +433,6 @@ impl RigidBody {
     pub fn gyration(&self) -> f64 {
         (self.inertia / self.total_mass).sqrt()
     }
-}
-
-impl RigidBody {
-    /// The contact normal at `x`, into the body: the normal of its nearest
-    /// face. Where two faces are as near (a corner), the one that faces the
-    /// soil, whose volume gradient `soil` points out of it: under a
-    /// footing's corner the base, at a wall's top its face. None for a
-    /// body with no faces inside the mesh.
-    pub(super) fn exact_normal(&self, x: [f64; 2], soil: [f64; 2]) -> Option<[f64; 2]> {
-        let mut best: Option<(f64, f64, [f64; 2])> = None;
-        for [a, b] in &self.faces {
-            let e = [b[0] - a[0], b[1] - a[1]];
-            let len2 = e[0] * e[0] + e[1] * e[1];
-            let t = (((x[0] - a[0]) * e[0] + (x[1] - a[1]) * e[1]) / len2).clamp(0.0, 1.0);
-            let q = [a[0] + t * e[0] - x[0], a[1] + t * e[1] - x[1]];
-            let dist = q[0].hypot(q[1]);
-            let len = len2.sqrt();
-            let into = [-e[1] / len, e[0] / len];
-            let facing = into[0] * soil[0] + into[1] * soil[1];
-            // as near: within a millionth of the face's length
-            let tie = 1e-6 * len;
-            best = match best {
-                Some((d, f, _)) if dist > d + tie || (dist > d - tie && facing <= f) => best,
-                _ => Some((dist, facing, into)),
-            };
-        }
-        best.map(|(_, _, n)| n)
-    }
-}
-
-/// The faces of the body whose particles are in `cells`: the edges no
-/// other of its cells shares, but for those on the mesh's boundary (a
-/// symmetry plane, the mesh's bottom), each ordered so that (dy, -dx)
-/// points out of the body.
-fn faces(mesh: &Mesh, cells: &[u32]) -> Vec<[[f64; 2]; 2]> {
-    let mut cells = cells.to_vec();
-    cells.sort_unstable();
-    cells.dedup();
-    let edges = |c: usize| {
-        let k = mesh.kinds[c].nodes();
-        let nodes = &mesh.cells[c][..k];
-        (0..k).map(move |a| (nodes[a], nodes[(a + 1) % k]))
-    };
-    let key = |(p, q): (u32, u32)| (p.min(q), p.max(q));
-    let mut in_mesh = std::collections::HashMap::new();
-    for c in 0..mesh.n_cells() {
-        for e in edges(c) {
-            *in_mesh.entry(key(e)).or_insert(0u32) += 1;
-        }
-    }
-    let mut in_body = std::collections::HashMap::new();
-    for &c in &cells {
-        for e in edges(c as usize) {
-            *in_body.entry(key(e)).or_insert(0u32) += 1;
-        }
-    }
-    let mut out = Vec::new();
-    for &c in &cells {
-        let c = c as usize;
-        let k = mesh.kinds[c].nodes();
-        let mut mid = [0.0; 2];
-        for &n in &mesh.cells[c][..k] {
-            mid[0] += mesh.nodes[n as usize][0] / k as f64;
-            mid[1] += mesh.nodes[n as usize][1] / k as f64;
-        }
-        for e in edges(c) {
-            if in_body[&key(e)] != 1 || in_mesh[&key(e)] != 2 {
-                continue;
-            }
-            let (mut a, mut b) = (mesh.nodes[e.0 as usize], mesh.nodes[e.1 as usize]);
-            let outward = [b[1] - a[1], a[0] - b[0]];
-            let away = [(a[0] + b[0]) / 2.0 - mid[0], (a[1] + b[1]) / 2.0 - mid[1]];
-            if outward[0] * away[0] + outward[1] * away[1] < 0.0 {
-                std::mem::swap(&mut a, &mut b);
-            }
-            out.push([a, b]);
-        }
-    }
-    out
 }
 
 /// A node's gap is at most this share of its boundary length (a quarter
@@ -566,34 +478,6 @@ mod tests {
             separation: true,
         };
         RigidBody::new(spec, &mesh)
-    }
-
-    #[test]
-    fn a_body_s_normal_is_its_nearest_face_s_and_at_a_corner_the_one_the_soil_faces() {
-        // the default 5 m block of 0.5 m quads; the body its top left 1 m square
-        let mesh = crate::mesh::block::Block::default().mesh().unwrap();
-        let cells: Vec<u32> = (0..mesh.n_cells() as u32)
-            .filter(|&c| {
-                let p = mesh.cells[c as usize]
-                    .iter()
-                    .take(4)
-                    .map(|&n| mesh.nodes[n as usize]);
-                let (x, y) = p.fold((0.0, 0.0), |(x, y), q| (x + q[0] / 4.0, y + q[1] / 4.0));
-                x < 1.0 && y > 4.0
-            })
-            .collect();
-        assert_eq!(cells.len(), 4);
-        // its faces inside the mesh: the right side and the bottom, 2 edges each
-        let mut b = block(Motion::Held);
-        b.faces = faces(&mesh, &cells);
-        assert_eq!(b.faces.len(), 4);
-        let n = |x, soil| b.exact_normal(x, soil).unwrap();
-        assert_eq!(n([1.0, 4.5], [0.0; 2]), [-1.0, 0.0]);
-        assert_eq!(n([1.2, 4.7], [0.0; 2]), [-1.0, 0.0]);
-        assert_eq!(n([0.5, 4.0], [0.0; 2]), [0.0, 1.0]);
-        // the corner: the soil's gradient picks
-        assert_eq!(n([1.0, 4.0], [-0.1, 0.9]), [0.0, 1.0]);
-        assert_eq!(n([1.0, 4.0], [-0.9, 0.1]), [-1.0, 0.0]);
     }
 
     #[test]

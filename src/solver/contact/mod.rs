@@ -109,10 +109,15 @@ impl Bodies {
         self.normals::<NODES>(mesh, layout, soil, shape, active);
     }
 
-    /// Each contact normal: the body's own, of its nearest face
-    /// ([`RigidBody::exact_normal`]); at a corner, the face the soil's
-    /// volume gradient turns to, gathered from the soil particles of the
-    /// cells around each node (no scatter over the whole soil).
+    /// Each contact normal: the soil's volume gradient at the body's nodes,
+    /// gathered from the soil particles of the cells around each node
+    /// (no scatter over the whole soil), or the body's reversed, whichever
+    /// is longer: the flatter side's. A corner's gradient is shorter (by
+    /// about 1/sqrt 2) than a flat face's, so the soil's flat surface wins
+    /// under a footing's corner, the wall's face at its top, the floor under
+    /// a block's corner. (The body's own face normal, with the soil's
+    /// gradient choosing at a corner, read the penetrating footing 4% high
+    /// and dropped one step of it to half: docs/contact.md.)
     fn normals<const NODES: usize>(
         &mut self,
         mesh: &Mesh,
@@ -143,7 +148,12 @@ impl Bodies {
                         g[1] += soil.volume[i] * shape.grad[i][a][1];
                     }
                 }
-                b.normal[n] = b.exact_normal(mesh.nodes[n], g).unwrap_or(g);
+                let own = b.grad[n];
+                b.normal[n] = if g[0].hypot(g[1]) >= own[0].hypot(own[1]) {
+                    g
+                } else {
+                    [-own[0], -own[1]]
+                };
             }
         }
     }
@@ -222,7 +232,7 @@ impl Bodies {
     /// the same correction, with the displacement increments that follow.
     /// No particle's velocity changes here (step 2 updated them), so this
     /// moves no momentum: it corrects the kinematics, and is no force on
-    /// the bodies (counted as one, it read a penetrating footing 5% high).
+    /// the bodies.
     pub fn on_velocities(
         &mut self,
         soil: &SoilNodes,
