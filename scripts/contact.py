@@ -15,6 +15,7 @@
     python3 scripts/contact.py                 # all, 2 at a time (35 minutes)
     python3 scripts/contact.py --only wall     # the walls alone
     python3 scripts/contact.py --band wall-active:87.3:88.2   # exit 1 outside
+    python3 scripts/contact.py --implicit      # the footings and walls under Newton, against the explicit table
     python3 scripts/contact.py --penetration   # the rough footing to a settlement of B
     python3 scripts/contact.py --penetration --per-cell 16   # its particle density
 
@@ -58,6 +59,11 @@ SPECS = [
 # Meyerhof's effective width B' = B - 2e: q_u / c = (pi + 2) (1 - 2e / B)
 # over the whole B = 2 m
 MEYERHOF = {"eccentric-0": 1.0, "eccentric-b12": 1 - 2 / 12, "eccentric-b6": 1 - 2 / 6}
+# what the implicit scheme takes: bodies whose motion is prescribed (the
+# eccentric footings move under a force; the wall turned about its toe
+# finds no equilibrium past 6.6 mm where its soil cracks: docs/contact.md)
+IMPLICIT = ["footing-smooth-quad", "footing-rough-quad", "footing-smooth-tri", "footing-rough-tri",
+            "footing-smooth-uniform-quad", "wall-active", "wall-passive"]
 
 
 def main():
@@ -69,12 +75,19 @@ def main():
     ap.add_argument("--per-cell", type=int, default=9, help="the penetration's particles a cell (a square number)")
     ap.add_argument("--draw", action="store_true", help="the penetration: draw and tabulate the run in --out, not run it")
     ap.add_argument("--band", action="append", default=[], help="run:lo:hi, the value's band (exit 1 outside)")
-    ap.add_argument("--out", default=OUT)
+    ap.add_argument("--implicit", action="store_true",
+                    help="the runs the implicit scheme takes, under Newton, beside results/contact/contact.csv's explicit ones")
+    ap.add_argument("--vs-explicit", type=float, help="with --implicit: exit 1 where a value is further than this %% from the explicit one")
+    ap.add_argument("--out")
     a = ap.parse_args()
+    a.out = a.out or (OUT + "-implicit" if a.implicit else OUT)
     common.build()
     if a.penetration:
         return penetration(a.out, a.per_cell, a.draw)
-    specs = [(n, a.out, os.path.join(CASES, c), s) for n, c, s in SPECS if not a.only or any(n.startswith(o) for o in a.only)]
+    chosen = [(n, c, s) for n, c, s in SPECS if not a.only or any(n.startswith(o) for o in a.only)]
+    if a.implicit:
+        chosen = [(n, c, s + ['solver.scheme="implicit"']) for n, c, s in chosen if n in IMPLICIT]
+    specs = [(n, a.out, os.path.join(CASES, c), s) for n, c, s in chosen]
     results = common.run_all(a.jobs, specs)
     rows = []
     for (name, _, _, _), r in zip(specs, results):
@@ -108,6 +121,8 @@ def main():
         v = next((r["value"] for r in rows if r["run"] == name), None)
         if v is None or not float(lo) <= v <= float(hi):
             bad.append(f"{name}: {v} outside [{lo}, {hi}]")
+    if a.implicit:
+        bad += against_explicit(rows, a.out, a.vs_explicit)
     for m in bad:
         print("FAILED", m)
     # the eccentric footings against the centred one on the same mesh: the
@@ -123,6 +138,30 @@ def main():
         common.plot_curves(feet, os.path.join(a.out, "footing.png"), "rigid footing in contact, 0.2 m cells graded at the edge",
                            xmax=0.02)
     sys.exit(1 if bad else 0)
+
+
+def against_explicit(rows, out_dir, tolerance):
+    """The implicit rows beside the explicit table's (results/contact/contact.csv,
+    the same cases run by this script without --implicit): the difference and
+    the speed-up, as a table in out_dir/against-explicit.md; the rows further
+    apart than `tolerance` percent."""
+    explicit = {r["run"]: r for r in csv.DictReader(open(os.path.join(OUT, "contact.csv")))}
+    lines = ["| run | measure | implicit | explicit | difference | implicit s | explicit s | speed-up |",
+             "|---|---|---|---|---|---|---|---|"]
+    bad = []
+    for r in rows:
+        e = explicit[r["run"]]
+        ev, es = float(e["value"]), float(e["wall_s"])
+        diff = 100 * (r["value"] / ev - 1) if r["value"] else float("nan")
+        lines.append(f"| {r['run']} | {r['measure']} | {r['value'] or float('nan'):.3f} | {ev:.3f} | {diff:+.2f}% "
+                     f"| {r['wall_s']:.2f} | {es:.1f} | {es / r['wall_s']:.0f}x |")
+        if tolerance is not None and not abs(diff) <= tolerance:
+            bad.append(f"{r['run']}: implicit {r['value']} is {diff:+.2f}% from explicit {ev}")
+    text = "\n".join(lines)
+    print(text)
+    with open(os.path.join(out_dir, "against-explicit.md"), "w") as f:
+        f.write(text + "\n")
+    return bad
 
 
 def penetration(out_dir, per_cell=9, draw=False):

@@ -178,7 +178,7 @@ fn bad_bodies_are_errors_naming_the_group_and_what_is_wrong() {
             "soil",
             format!("{BACK}contact = \"frictionless\""),
             "[solver]\nscheme = \"implicit\"",
-            &["bodies[0].type", "\"back\"", "explicit only"],
+            &["bodies[0].velocity", "\"back\"", "implicit scheme does not solve"],
         ),
         (
             "soil",
@@ -208,6 +208,7 @@ fn bad_bodies_are_errors_naming_the_group_and_what_is_wrong() {
     let steps = "[displacement]\nincrement = 1e-3\nmax = 1e-2";
     let sideways = format!("{steps}\n[solver]\nmode = \"large\"");
     let small = format!("{steps}\n[solver]\nmode = \"small\"");
+    let implicit = format!("{steps}\n[solver]\nmode = \"large\"\nscheme = \"implicit\"");
     let cases: Vec<_> = cases
         .iter()
         .cloned()
@@ -223,6 +224,12 @@ fn bad_bodies_are_errors_naming_the_group_and_what_is_wrong() {
                 format!("{BACK}velocity = [0.0, -1.0]\nmoving_mesh = true"),
                 small.as_str(),
                 &["bodies[0].moving_mesh", "\"back\"", "large deformation"][..],
+            ),
+            (
+                "soil",
+                format!("{BACK}velocity = [0.0, -1.0]\nmoving_mesh = true"),
+                implicit.as_str(),
+                &["bodies[0].moving_mesh", "\"back\"", "explicit scheme only"][..],
             ),
         ])
         .collect();

@@ -324,6 +324,10 @@ pub struct SolverOptions {
     /// Implicit: Newton iterations before a step is cut.
     pub max_iterations: usize,
     pub line_search: bool,
+    /// Implicit: the rigid bodies' penalty springs, times the soil's
+    /// constrained modulus over a cell (the soil overlaps a body by about
+    /// 1/contact_penalty of what it compresses).
+    pub contact_penalty: f64,
     /// Implicit: the smallest step, as a fraction of the increment; a step
     /// that fails at it ends the run (the convergence collapse load).
     pub min_step_fraction: f64,
@@ -347,6 +351,7 @@ impl Default for SolverOptions {
             newton_tolerance: 1e-8,
             max_iterations: 25,
             line_search: true,
+            contact_penalty: crate::solver::contact::penalty::PENALTY,
             min_step_fraction: 1.0 / 64.0,
         }
     }

@@ -326,6 +326,7 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             tolerance: s.newton_tolerance,
             max_iterations: s.max_iterations,
             line_search: s.line_search,
+            contact_penalty: s.contact_penalty,
         },
         relaxation: Relaxation {
             courant: s.courant,

@@ -234,6 +234,15 @@ impl Case {
                 return bad(&key("solver", k), format!("{k} = {v} must be in (0, 1)"));
             }
         }
+        if !(s.contact_penalty >= 1.0 && s.contact_penalty.is_finite()) {
+            return bad(
+                &key("solver", "contact_penalty"),
+                format!(
+                    "contact_penalty = {} must be at least 1 (the springs as stiff as the soil)",
+                    s.contact_penalty
+                ),
+            );
+        }
         for (k, v) in [
             ("max_iterations", s.max_iterations),
             ("max_steps_per_load_step", s.max_steps_per_load_step),
@@ -526,12 +535,26 @@ impl Case {
                         }
                     }
                     if self.solver.scheme == Scheme::Implicit {
-                        return bad(
-                            &path("type"),
-                            format!(
-                                "rigid body {g:?}: contact is explicit only (solver.scheme = \"explicit\"); the implicit solver has no contact yet"
-                            ),
-                        );
+                        let why = if b.velocity.is_none() {
+                            Some((
+                                if b.force.is_some() {
+                                    "force"
+                                } else {
+                                    "velocity"
+                                },
+                                "a loaded or free body moves as the soil lets it, which the implicit scheme does not solve for: give it a velocity (driven or held), or use solver.scheme = \"explicit\"",
+                            ))
+                        } else if b.moving_mesh {
+                            Some((
+                                "moving_mesh",
+                                "the mesh follows a body in the explicit scheme only (solver.scheme = \"explicit\")",
+                            ))
+                        } else {
+                            None
+                        };
+                        if let Some((k, why)) = why {
+                            return bad(&path(k), format!("rigid body {g:?}: {why}"));
+                        }
                     }
                     for (k, v) in [("velocity", b.velocity), ("force", b.force)] {
                         if let Some(v) = v

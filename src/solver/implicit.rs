@@ -15,6 +15,8 @@
 //! volumetric strain ([`super::evs::EvsLinear`]), so the discrete equations
 //! are the explicit step's and both schemes converge to one answer.
 
+use super::contact::SoilNodes;
+use super::contact::penalty::{PENALTY, SpringSetup};
 use super::driver::{Driver, Equilibrium, Stage};
 use super::evs::EvsLinear;
 use super::linear::{Linear, LinearCounts};
@@ -36,6 +38,9 @@ pub struct NewtonSettings {
     /// Iterations before a stage counts as not converged.
     pub max_iterations: usize,
     pub line_search: bool,
+    /// The bodies' penalty springs over the soil's stiffness
+    /// ([`crate::solver::contact::penalty`]).
+    pub contact_penalty: f64,
 }
 
 impl Default for NewtonSettings {
@@ -44,6 +49,7 @@ impl Default for NewtonSettings {
             tolerance: 1e-8,
             max_iterations: 25,
             line_search: true,
+            contact_penalty: PENALTY,
         }
     }
 }
@@ -77,6 +83,10 @@ pub struct Newton<M: Material> {
     /// or settlement): the next stage of that kind starts from it, scaled.
     last_du: Vec<[f64; 2]>,
     last_size: Option<(bool, f64)>,
+    /// Per node: the bodies' springs' force on the soil ([`crate::solver::contact::penalty`]).
+    contact: Vec<[f64; 2]>,
+    /// Per spring: the value index of (x, x), (x, y), (y, x), (y, y) at its node.
+    spring_at: Vec<[u32; 4]>,
     /// Per equation: the residual, then the Newton correction.
     delta: Vec<f64>,
     residual: Vec<f64>,
@@ -109,6 +119,8 @@ impl<M: Material> Newton<M> {
             base: vec![[0.0; 2]; n],
             last_du: vec![[0.0; 2]; n],
             last_size: None,
+            contact: vec![[0.0; 2]; n],
+            spring_at: Vec::new(),
             delta: Vec::with_capacity(2 * n),
             residual: Vec::with_capacity(2 * n),
             values: Vec::new(),
@@ -191,6 +203,46 @@ impl<M: Material> Newton<M> {
                 g.du[n as usize][1] = -settlement;
             }
         }
+        if !s.bodies.is_empty() {
+            self.begin_contact(s, settlement);
+        }
+    }
+
+    /// The bodies' springs for the stage, with their places in the tangent,
+    /// and the nodes they press on moved with them.
+    fn begin_contact<const NODES: usize>(&mut self, s: &mut Solver<M, NODES>, travel: f64) {
+        let modulus = s
+            .materials
+            .iter()
+            .map(|m| m.elastic().lambda + 2.0 * m.elastic().g)
+            .fold(0.0, f64::max);
+        let setup = SpringSetup {
+            mesh: &s.mesh,
+            layout: &s.layout,
+            particles: &s.particles,
+            shape: &s.shape,
+            nodes: SoilNodes {
+                mass: &s.grid.mass,
+                free: &s.grid.free,
+                active: &s.grid.is_active,
+                x: &s.mesh.nodes,
+            },
+            modulus,
+            penalty: self.settings.contact_penalty,
+        };
+        s.bodies.begin_newton::<NODES>(&setup, travel);
+        s.bodies.start_newton(&mut s.grid.du);
+        let p = &self.pattern;
+        self.spring_at.clear();
+        for sp in s.bodies.springs() {
+            let n = sp.node as usize;
+            let at = |r: usize, c: usize| match (p.eq[2 * n + r], p.eq[2 * n + c]) {
+                (NONE, _) | (_, NONE) => NONE,
+                (r, c) => p.position(r as usize, c as usize) as u32,
+            };
+            self.spring_at
+                .push([at(0, 0), at(0, 1), at(1, 0), at(1, 1)]);
+        }
     }
 
     /// Whether every nodal increment is under half the smallest active cell's height.
@@ -227,14 +279,17 @@ impl<M: Material> Newton<M> {
         s.smooth_volumetric_strain();
         self.stress_and_tangent(s);
         s.internal_force();
+        if !s.bodies.is_empty() {
+            s.bodies.spring_forces(&s.grid.du, &mut self.contact);
+        }
         let g = &s.grid;
-        let (active, fe, fi, free) = (&g.active, &g.f_ext, &g.f_int, &g.free);
+        let (active, fe, fi, free, fc) = (&g.active, &g.f_ext, &g.f_int, &g.free, &self.contact);
         let [r2, ..] = sum_chunks(active.len(), &mut s.partials, |r| {
             let mut r2 = 0.0;
             for &n in &active[r] {
                 let n = n as usize;
                 for d in 0..2 {
-                    let f = (fe[n][d] - fi[n][d]) * free[n][d];
+                    let f = (fe[n][d] + fc[n][d] - fi[n][d]) * free[n][d];
                     r2 += f * f;
                 }
             }
@@ -379,6 +434,15 @@ impl<M: Material> Newton<M> {
                 }
             }
         });
+        // the springs' stiffness at their nodes
+        for (sp, at) in s.bodies.springs().iter().zip(&self.spring_at) {
+            let k = sp.tangent;
+            for (&at, x) in at.iter().zip([k[0][0], k[0][1], k[1][0], k[1][1]]) {
+                if at != NONE {
+                    self.values[at as usize] += x;
+                }
+            }
+        }
     }
 
     /// R on the free dofs, by equation, into `residual`.
@@ -389,7 +453,7 @@ impl<M: Material> Newton<M> {
             for d in 0..2 {
                 let e = eq[2 * n + d];
                 if e != NONE {
-                    self.residual[e as usize] = g.f_ext[n][d] - g.f_int[n][d];
+                    self.residual[e as usize] = g.f_ext[n][d] + self.contact[n][d] - g.f_int[n][d];
                 }
             }
         }
@@ -418,7 +482,8 @@ impl<M: Material> Newton<M> {
             for d in 0..2 {
                 let e = eq[2 * n + d];
                 if e != NONE {
-                    sum += self.delta[e as usize] * (g.f_ext[n][d] - g.f_int[n][d]);
+                    let r = g.f_ext[n][d] + self.contact[n][d] - g.f_int[n][d];
+                    sum += self.delta[e as usize] * r;
                 }
             }
         }
@@ -516,6 +581,7 @@ impl<M: Material> Newton<M> {
             return r;
         }
         self.set_free(s, |_| [0.0; 2]);
+        s.bodies.start_newton(&mut s.grid.du);
         self.evaluate(s)
     }
 
@@ -550,6 +616,10 @@ impl<M: Material> Newton<M> {
             let n = n as usize;
             g.u[n][0] += g.du[n][0];
             g.u[n][1] += g.du[n][1];
+        }
+        if !s.bodies.is_empty() {
+            s.bodies
+                .commit_newton(&s.mesh.nodes, s.formulation.mode == Mode::Large);
         }
         s.steps += iterations as u64;
         let rebuilds = s.grid.rebuilds;

@@ -124,6 +124,12 @@ impl Pattern {
         }
     }
 
+    /// The value index of equation `row` in column `col`, which the
+    /// pattern must hold (a node's own block always is).
+    pub fn position(&self, row: usize, col: usize) -> usize {
+        position(&self.col_ptr, &self.row_idx, col, row)
+    }
+
     pub fn nnz(&self) -> usize {
         self.row_idx.len()
     }

@@ -116,8 +116,13 @@ pub struct RigidBody {
     /// Per mesh node: the first pass found it sticking.
     pub(super) stuck: Vec<bool>,
     /// Per mesh node: how far the soil has moved off the body along the
-    /// normal since they last touched there, m.
+    /// normal since they last touched there, m. Under Newton, negative
+    /// where the soil presses: its penalty spring's compression.
     pub(super) gap: Vec<f64>,
+    /// Per mesh node, under Newton: the shear force the interface carried
+    /// on the soil at the last converged step, along the normal turned
+    /// counter-clockwise, N/m.
+    pub(super) shear: Vec<f64>,
     pub(super) present: Vec<bool>,
     /// The nodes where `present` is set, and were before the last scatter.
     pub(super) nodes: Vec<u32>,
@@ -191,6 +196,7 @@ impl RigidBody {
             normal: vec![[0.0; 2]; n],
             stuck: vec![false; n],
             gap: vec![0.0; n],
+            shear: vec![0.0; n],
             present: vec![false; n],
             nodes: Vec::with_capacity(n),
             was: Vec::with_capacity(n),
@@ -243,6 +249,7 @@ impl RigidBody {
         for &n in &self.was {
             if !self.present[n as usize] {
                 self.gap[n as usize] = 0.0;
+                self.shear[n as usize] = 0.0;
             }
         }
     }
@@ -355,6 +362,24 @@ impl RigidBody {
             }
             Motion::Force { .. } | Motion::Free => {}
         }
+    }
+
+    /// Where the point at `x` goes when the body moves over a unit of time
+    /// at its velocity (after [`RigidBody::drive`]): a turned body's about
+    /// its pivot on the circle, as [`RigidBody::move_by`] moves it.
+    pub(super) fn displacement_at(&self, x: [f64; 2]) -> [f64; 2] {
+        let centre = match self.motion {
+            Motion::Turned { pivot, .. } => pivot,
+            _ if self.omega == 0.0 => return self.velocity,
+            _ => self.centre,
+        };
+        let (s, c) = self.omega.sin_cos();
+        let r = [x[0] - centre[0], x[1] - centre[1]];
+        let turned = [c * r[0] - s * r[1] - r[0], s * r[0] + c * r[1] - r[1]];
+        if let Motion::Turned { .. } = self.motion {
+            return turned;
+        }
+        [turned[0] + self.velocity[0], turned[1] + self.velocity[1]]
     }
 
     /// The forces on a loaded or free body, and its moment: `pressure`

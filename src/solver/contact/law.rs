@@ -27,9 +27,23 @@ pub trait InterfaceLaw: Debug + Send + Sync {
         false
     }
 
+    /// The most shear force the interface carries at a node of boundary
+    /// length `length`, m, pressed on by the normal force `normal`, N/m
+    /// (negative: pulled).
+    fn shear_force(&self, normal: f64, length: f64) -> f64;
+
+    /// How the most shear force grows with the normal force where the
+    /// soil presses: the friction coefficient (the implicit tangent).
+    fn friction(&self) -> f64 {
+        0.0
+    }
+
     /// The most tangential relative speed the interface takes out at this
-    /// node in one step, m/s: the soil slips by what is left.
-    fn shear_limit(&self, touch: &Touch) -> f64;
+    /// node in one step, m/s: the soil slips by what is left. The normal
+    /// impulse m closing over the step is the normal force.
+    fn shear_limit(&self, t: &Touch) -> f64 {
+        self.shear_force(t.mass * t.closing / t.dt, t.length) * t.dt / t.mass
+    }
 }
 
 /// The soil moves with the body.
@@ -40,7 +54,7 @@ impl InterfaceLaw for Tied {
     fn tied(&self) -> bool {
         true
     }
-    fn shear_limit(&self, _: &Touch) -> f64 {
+    fn shear_force(&self, _: f64, _: f64) -> f64 {
         f64::INFINITY
     }
 }
@@ -50,27 +64,30 @@ impl InterfaceLaw for Tied {
 pub struct Frictionless;
 
 impl InterfaceLaw for Frictionless {
-    fn shear_limit(&self, _: &Touch) -> f64 {
+    fn shear_force(&self, _: f64, _: f64) -> f64 {
         0.0
     }
 }
 
-/// Shear up to mu times the normal force: the normal impulse m dv_n takes
-/// out up to mu dv_n of the tangential speed. Pulled on a bonded
-/// interface, it carries no friction.
+/// Shear up to mu times the normal force (explicitly: the normal impulse
+/// m dv_n takes out up to mu dv_n of the tangential speed). Pulled on a
+/// bonded interface, it carries no friction.
 #[derive(Clone, Copy, Debug)]
 pub struct Coulomb {
     pub mu: f64,
 }
 
 impl InterfaceLaw for Coulomb {
-    fn shear_limit(&self, t: &Touch) -> f64 {
-        self.mu * t.closing.max(0.0)
+    fn shear_force(&self, normal: f64, _: f64) -> f64 {
+        self.mu * normal.max(0.0)
+    }
+    fn friction(&self) -> f64 {
+        self.mu
     }
 }
 
 /// Shear up to a stress (alpha c of an undrained clay), whatever the
-/// normal force: over the node's boundary length and a step, a speed.
+/// normal force, over the node's boundary length.
 #[derive(Clone, Copy, Debug)]
 pub struct Adhesion {
     /// Pa.
@@ -78,8 +95,8 @@ pub struct Adhesion {
 }
 
 impl InterfaceLaw for Adhesion {
-    fn shear_limit(&self, t: &Touch) -> f64 {
-        self.shear * t.length * t.dt / t.mass
+    fn shear_force(&self, _: f64, length: f64) -> f64 {
+        self.shear * length
     }
 }
 
@@ -126,7 +143,11 @@ mod tests {
         assert!(Interface::Tied.law().tied());
         assert_eq!(Interface::Frictionless.law().shear_limit(&t), 0.0);
         // mu dv_n
-        assert_eq!(Interface::Coulomb { mu: 0.5 }.law().shear_limit(&t), 0.01);
+        let c = Interface::Coulomb { mu: 0.5 }.law();
+        assert!((c.shear_limit(&t) - 0.01).abs() < 1e-17);
+        // as a force: mu N, and mu its slope where pressed
+        assert_eq!((c.shear_force(2e3, 0.5), c.friction()), (1e3, 0.5));
+        assert_eq!(c.shear_force(-2e3, 0.5), 0.0);
         let pulled = Touch {
             closing: -0.02,
             ..t
@@ -139,5 +160,6 @@ mod tests {
         let a = Interface::Adhesion { shear: 10e3 }.law();
         assert!((a.shear_limit(&t) - 5e-3).abs() < 1e-15);
         assert_eq!(a.shear_limit(&t), a.shear_limit(&pulled));
+        assert_eq!((a.shear_force(-1.0, 0.5), a.friction()), (5e3, 0.0));
     }
 }

@@ -11,6 +11,11 @@
 //!    momentum moves here), and the gaps opened;
 //! 4. [`Bodies::advance`], after the particles moved: the bodies move.
 //!
+//! Under Newton the same bodies, fields and normals make penalty springs
+//! instead ([`penalty`]): [`Bodies::begin_newton`] at a step's start,
+//! [`Bodies::spring_forces`] at each increment, [`Bodies::commit_newton`]
+//! once it converged.
+//!
 //! A rigid body keeps particles of its own, outside the soil's field, and a
 //! nodal field of its own: where it has particles, and its volume gradient
 //! g_i = sum_p V_p grad N_ip, which points out of the body and is as long
@@ -32,6 +37,7 @@
 
 pub mod body;
 pub mod law;
+pub mod penalty;
 
 pub use body::{BodySpec, GAP_CAP, Motion, RigidBody};
 pub use law::{Interface, InterfaceLaw};
@@ -53,6 +59,8 @@ pub struct Bodies {
     touched: Vec<u32>,
     /// The nodes `contact_force` is set at.
     forced: Vec<u32>,
+    /// Under Newton: this step's springs ([`penalty`]).
+    springs: Vec<penalty::Spring>,
 }
 
 /// What the soil's grid gives the contact: per node its mass, whether it
@@ -78,6 +86,7 @@ impl Bodies {
             hit: vec![false; n],
             touched: Vec::with_capacity(n),
             forced: Vec::with_capacity(n),
+            springs: Vec::new(),
         }
     }
 
