@@ -59,11 +59,9 @@ SPECS = [
 # Meyerhof's effective width B' = B - 2e: q_u / c = (pi + 2) (1 - 2e / B)
 # over the whole B = 2 m
 MEYERHOF = {"eccentric-0": 1.0, "eccentric-b12": 1 - 2 / 12, "eccentric-b6": 1 - 2 / 6}
-# what the implicit scheme takes: bodies whose motion is prescribed (the
-# eccentric footings move under a force; the wall turned about its toe
-# finds no equilibrium past 6.6 mm where its soil cracks: docs/contact.md)
-IMPLICIT = ["footing-smooth-quad", "footing-rough-quad", "footing-smooth-tri", "footing-rough-tri",
-            "footing-smooth-uniform-quad", "wall-active", "wall-passive"]
+# what runs under Newton: all but the wall turned about its toe, which
+# finds no equilibrium past 6.6 mm where its soil cracks (docs/contact.md)
+IMPLICIT = [n for n, _, _ in SPECS if n != "wall-active-rotating"]
 
 
 def main():

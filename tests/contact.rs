@@ -176,12 +176,6 @@ fn bad_bodies_are_errors_naming_the_group_and_what_is_wrong() {
         ),
         (
             "soil",
-            format!("{BACK}contact = \"frictionless\""),
-            "[solver]\nscheme = \"implicit\"",
-            &["bodies[0].velocity", "\"back\"", "implicit scheme does not solve"],
-        ),
-        (
-            "soil",
             "[[bodies]]\ngroup = \"soil\"\ntype = \"deformable\"\ncontact = \"frictionless\"".into(),
             "",
             &["bodies[0].contact", "\"soil\"", "tied"],

@@ -212,3 +212,132 @@ fn coulomb_friction_under_newton_holds_a_block_where_tan_theta_is_below_mu_and_o
         "{converged:?}"
     );
 }
+
+/// The whole-domain footing (meshes/footing-body-full) on elastic soil,
+/// weightless, under two 50 kPa load steps at eccentricity `e`, in
+/// `scheme` (implicit: at contact penalty 1e4).
+fn eccentric(e: f64, scheme: &str) -> mpm::output::summary::Summary {
+    let mesh = common::root().join("meshes/footing-body-full-quad-0.2.msh");
+    let text = format!(
+        r#"
+[mesh]
+file = "{}"
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 20e6
+nu = 0.3
+density = 1800.0
+[[bodies]]
+group = "footing"
+type = "rigid"
+density = 2400.0
+contact = "frictionless"
+force = [0.0, -1.0]
+eccentricity = {e}
+[[fixities]]
+group = "sides"
+x = true
+[[fixities]]
+group = "bottom"
+x = true
+y = true
+[load]
+increment = 50e3
+max = 100e3
+[solver]
+scheme = "{scheme}"
+mode = "small"
+evs = false
+contact_penalty = 1e4
+force_tolerance = 1e-6
+energy_tolerance = 1e-6
+max_steps_per_load_step = 200000
+[output]
+every = 0
+"#,
+        mesh.display()
+    );
+    let case = Case::parse(Path::new("eccentric.toml"), &text, &[]).unwrap();
+    let name = format!("implicit-eccentric-{e}-{scheme}");
+    common::run_quietly(&case, Path::new("eccentric.toml"), &name).0
+}
+
+#[test]
+fn a_loaded_footing_under_newton_turns_as_the_explicit_one_with_the_soil_balancing_its_moment() {
+    let (newton, relaxed) = (eccentric(0.25, "implicit"), eccentric(0.25, "explicit"));
+    let (b, e) = (&newton.bodies[0], &relaxed.bodies[0]);
+    let (f, m, turned) = (b.force.unwrap(), b.moment.unwrap(), b.rotation.unwrap());
+    // 100 kPa over B = 2 m, 0.25 m right of the centre: the soil pushes
+    // back as much, to Newton's tolerance, and balances the load's moment
+    // (in small strain the load's point stays where it was put)
+    let load = 100e3 * 2.0;
+    assert!((f[1] / load - 1.0).abs() < 1e-7, "{f:?}");
+    assert!(f[0].abs() < 1e-7 * load, "{f:?}");
+    let moment = 0.25 * load;
+    assert!((m / moment - 1.0).abs() < 1e-7, "{m} against {moment}");
+    // measured: the rotation 2.4e-5 and the settlement 1.1e-5 from the
+    // explicit scheme's at a force tolerance of 1e-6 (at penalty 100: 2.4e-3
+    // and 1.0e-3, the springs' overlap)
+    let (rotation, settlement) = (e.rotation.unwrap(), relaxed.settlement_m);
+    assert!(
+        (turned / rotation - 1.0).abs() < 1e-4,
+        "{turned} against {rotation}"
+    );
+    let s = newton.settlement_m;
+    assert!(
+        (s / settlement - 1.0).abs() < 1e-4,
+        "{s} against {settlement}"
+    );
+}
+
+#[test]
+fn a_free_footing_under_newton_rests_on_the_soil_with_its_weight() {
+    // the half footing of meshes/footing-body on elastic soil, neither
+    // driven nor loaded: its weight (1 m x 0.4 m of 2400 kg/m3) in the
+    // self-weight stage, and a load step of nothing after it
+    let mesh = common::root().join("meshes/footing-body-quad-0.2.msh");
+    let text = format!(
+        r#"
+[mesh]
+file = "{}"
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 20e6
+nu = 0.3
+density = 1800.0
+[[bodies]]
+group = "footing"
+type = "rigid"
+density = 2400.0
+contact = "frictionless"
+[[fixities]]
+group = "symmetry"
+x = true
+[[fixities]]
+group = "far"
+x = true
+[[fixities]]
+group = "bottom"
+x = true
+y = true
+[gravity]
+enabled = true
+[solver]
+scheme = "implicit"
+mode = "small"
+evs = false
+[output]
+every = 0
+"#,
+        mesh.display()
+    );
+    let case = Case::parse(Path::new("free.toml"), &text, &[]).unwrap();
+    let (summary, _) = common::run_quietly(&case, Path::new("free.toml"), "implicit-free-footing");
+    let f = summary.bodies[0].force.unwrap();
+    let weight = 2400.0 * 0.4 * 9.81;
+    // the soil holds it up, to Newton's tolerance; nothing pushes it sideways
+    assert!((f[1] / weight - 1.0).abs() < 1e-6, "{f:?} against {weight}");
+    assert!(f[0].abs() < 1e-6 * weight, "{f:?}");
+}

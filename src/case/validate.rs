@@ -534,27 +534,13 @@ impl Case {
                             );
                         }
                     }
-                    if self.solver.scheme == Scheme::Implicit {
-                        let why = if b.velocity.is_none() {
-                            Some((
-                                if b.force.is_some() {
-                                    "force"
-                                } else {
-                                    "velocity"
-                                },
-                                "a loaded or free body moves as the soil lets it, which the implicit scheme does not solve for: give it a velocity (driven or held), or use solver.scheme = \"explicit\"",
-                            ))
-                        } else if b.moving_mesh {
-                            Some((
-                                "moving_mesh",
-                                "the mesh follows a body in the explicit scheme only (solver.scheme = \"explicit\")",
-                            ))
-                        } else {
-                            None
-                        };
-                        if let Some((k, why)) = why {
-                            return bad(&path(k), format!("rigid body {g:?}: {why}"));
-                        }
+                    if self.solver.scheme == Scheme::Implicit && b.moving_mesh {
+                        return bad(
+                            &path("moving_mesh"),
+                            format!(
+                                "rigid body {g:?}: the mesh follows a body in the explicit scheme only (solver.scheme = \"explicit\")"
+                            ),
+                        );
                     }
                     for (k, v) in [("velocity", b.velocity), ("force", b.force)] {
                         if let Some(v) = v

@@ -16,7 +16,7 @@
 //! are the explicit step's and both schemes converge to one answer.
 
 use super::contact::SoilNodes;
-use super::contact::penalty::{PENALTY, SpringSetup};
+use super::contact::penalty::{Dof, PENALTY, SpringSetup};
 use super::driver::{Driver, Equilibrium, Stage};
 use super::evs::EvsLinear;
 use super::linear::{Linear, LinearCounts};
@@ -85,8 +85,15 @@ pub struct Newton<M: Material> {
     last_size: Option<(bool, f64)>,
     /// Per node: the bodies' springs' force on the soil ([`crate::solver::contact::penalty`]).
     contact: Vec<[f64; 2]>,
-    /// Per spring: the value index of (x, x), (x, y), (y, x), (y, y) at its node.
-    spring_at: Vec<[u32; 4]>,
+    /// The loaded and free bodies' motion over the stage (centre, angle),
+    /// before the line search's step, the last converged stage's, and
+    /// their equations' residual.
+    q: Vec<f64>,
+    q_base: Vec<f64>,
+    q_last: Vec<f64>,
+    q_residual: Vec<f64>,
+    /// The equations of the bodies' unknowns the last assembly held.
+    held: Vec<usize>,
     /// Per equation: the residual, then the Newton correction.
     delta: Vec<f64>,
     residual: Vec<f64>,
@@ -120,7 +127,11 @@ impl<M: Material> Newton<M> {
             last_du: vec![[0.0; 2]; n],
             last_size: None,
             contact: vec![[0.0; 2]; n],
-            spring_at: Vec::new(),
+            q: vec![0.0; s.bodies.unknowns()],
+            q_base: vec![0.0; s.bodies.unknowns()],
+            q_last: vec![0.0; s.bodies.unknowns()],
+            q_residual: vec![0.0; s.bodies.unknowns()],
+            held: Vec::with_capacity(s.bodies.unknowns()),
             delta: Vec::with_capacity(2 * n),
             residual: Vec::with_capacity(2 * n),
             values: Vec::new(),
@@ -144,9 +155,20 @@ impl<M: Material> Newton<M> {
         }
     }
 
-    /// A new pattern and symbolic factorisation when the active cells changed.
+    /// A new pattern and symbolic factorisation when the active cells, or
+    /// the nodes a loaded body's springs couple it to, changed.
     fn refresh_pattern<const NODES: usize>(&mut self, s: &Solver<M, NODES>) {
-        if self.linear.is_some() && self.pattern.cells == s.layout.cells {
+        let coupling = if self.q.is_empty() {
+            Vec::new()
+        } else {
+            s.bodies.coupling()
+        };
+        let same_coupling = coupling.len() == self.pattern.extra.len()
+            && coupling
+                .iter()
+                .zip(&self.pattern.extra)
+                .all(|((size, nodes), e)| *size == e.size && *nodes == e.nodes);
+        if self.linear.is_some() && self.pattern.cells == s.layout.cells && same_coupling {
             return;
         }
         if let Some(old) = self.linear.take() {
@@ -157,12 +179,13 @@ impl<M: Material> Newton<M> {
         } else {
             own_nodes(s)
         };
-        self.pattern = Pattern::build::<NODES>(
+        self.pattern = Pattern::build_with::<NODES>(
             &s.layout.cells,
             &s.shape.cell_nodes,
             &ring,
             &s.grid.free,
             &s.grid.active,
+            &coupling,
         );
         self.evs.ring = ring;
         self.values = vec![0.0; self.pattern.nnz()];
@@ -179,19 +202,6 @@ impl<M: Material> Newton<M> {
         self.stress0.copy_from_slice(&s.particles.stress);
         self.strain0.copy_from_slice(&s.particles.strain);
         self.state0.copy_from_slice(&s.state);
-        self.refresh_pattern(s);
-        if let Some(linear) = self.linear.as_mut() {
-            linear.begin_stage();
-        }
-        if s.formulation.evs {
-            self.evs.update(
-                &s.mesh,
-                &s.layout,
-                &s.shape.grad,
-                &s.shape.cell_nodes,
-                &s.particles.volume,
-            );
-        }
         s.scatter_mass();
         s.external_forces();
         let g = &mut s.grid;
@@ -206,10 +216,23 @@ impl<M: Material> Newton<M> {
         if !s.bodies.is_empty() {
             self.begin_contact(s, settlement);
         }
+        self.refresh_pattern(s);
+        if let Some(linear) = self.linear.as_mut() {
+            linear.begin_stage();
+        }
+        if s.formulation.evs {
+            self.evs.update(
+                &s.mesh,
+                &s.layout,
+                &s.shape.grad,
+                &s.shape.cell_nodes,
+                &s.particles.volume,
+            );
+        }
     }
 
-    /// The bodies' springs for the stage, with their places in the tangent,
-    /// and the nodes they press on moved with them.
+    /// The bodies' springs for the stage, and the nodes they press on
+    /// moved with them.
     fn begin_contact<const NODES: usize>(&mut self, s: &mut Solver<M, NODES>, travel: f64) {
         let modulus = s
             .materials
@@ -229,20 +252,11 @@ impl<M: Material> Newton<M> {
             },
             modulus,
             penalty: self.settings.contact_penalty,
+            large: s.formulation.mode == Mode::Large,
         };
         s.bodies.begin_newton::<NODES>(&setup, travel);
         s.bodies.start_newton(&mut s.grid.du);
-        let p = &self.pattern;
-        self.spring_at.clear();
-        for sp in s.bodies.springs() {
-            let n = sp.node as usize;
-            let at = |r: usize, c: usize| match (p.eq[2 * n + r], p.eq[2 * n + c]) {
-                (NONE, _) | (_, NONE) => NONE,
-                (r, c) => p.position(r as usize, c as usize) as u32,
-            };
-            self.spring_at
-                .push([at(0, 0), at(0, 1), at(1, 0), at(1, 1)]);
-        }
+        self.q.fill(0.0);
     }
 
     /// Whether every nodal increment is under half the smallest active cell's height.
@@ -268,6 +282,7 @@ impl<M: Material> Newton<M> {
         for &n in &g.active {
             g.du[n as usize] = [0.0; 2];
         }
+        self.q.fill(0.0);
         s.internal_force();
     }
 
@@ -279,8 +294,16 @@ impl<M: Material> Newton<M> {
         s.smooth_volumetric_strain();
         self.stress_and_tangent(s);
         s.internal_force();
+        let mut bodies2 = 0.0;
         if !s.bodies.is_empty() {
-            s.bodies.spring_forces(&s.grid.du, &mut self.contact);
+            s.bodies
+                .spring_forces(&s.grid.du, &self.q, &mut self.contact);
+            if !self.q.is_empty() {
+                let (q, out) = (&self.q, &mut self.q_residual);
+                bodies2 = s
+                    .bodies
+                    .body_residual(q, s.loads.pressure, s.loads.gravity, out);
+            }
         }
         let g = &s.grid;
         let (active, fe, fi, free, fc) = (&g.active, &g.f_ext, &g.f_int, &g.free, &self.contact);
@@ -295,7 +318,7 @@ impl<M: Material> Newton<M> {
             }
             [r2, 0.0, 0.0, 0.0]
         });
-        r2.sqrt()
+        (r2 + bodies2).sqrt()
     }
 
     /// sigma_p from the stage start by the increment's strain, after the
@@ -434,13 +457,41 @@ impl<M: Material> Newton<M> {
                 }
             }
         });
-        // the springs' stiffness at their nodes
-        for (sp, at) in s.bodies.springs().iter().zip(&self.spring_at) {
-            let k = sp.tangent;
-            for (&at, x) in at.iter().zip([k[0][0], k[0][1], k[1][0], k[1][1]]) {
-                if at != NONE {
-                    self.values[at as usize] += x;
+        if !s.bodies.is_empty() {
+            self.assemble_springs(s);
+        }
+    }
+
+    /// The springs' stiffness, and the loaded bodies' rows and columns. A
+    /// body's unknown nothing stiffens (a smooth footing's sideways motion
+    /// on a symmetry plane) is held: its diagonal made 1, its residual
+    /// left in the norm (so a push nothing resists never converges) but
+    /// out of the correction.
+    fn assemble_springs<const NODES: usize>(&mut self, s: &Solver<M, NODES>) {
+        let (p, values) = (&self.pattern, &mut self.values);
+        let first = p.extra.first().map_or(p.n_eq, |e| e.first);
+        let eq = |d: Dof| match d {
+            Dof::Node(n, r) => p.eq[2 * n as usize + r],
+            Dof::Body(j) => (first + j) as u32,
+        };
+        s.bodies
+            .spring_tangent(&self.q, s.loads.pressure, |r, c, x| {
+                let (r, c) = (eq(r), eq(c));
+                if r != NONE && c != NONE && x != 0.0 {
+                    values[p.position(r as usize, c as usize)] += x;
                 }
+            });
+        self.held.clear();
+        for j in 0..self.q.len() {
+            let e = first + j;
+            let at = p.position(e, e);
+            let scale = p.row_idx[p.col_ptr[e]..p.col_ptr[e + 1]]
+                .iter()
+                .map(|&r| values[p.position(r, r)].abs())
+                .fold(0.0, f64::max);
+            if values[at].abs() <= 1e-12 * scale {
+                values[at] = 1.0;
+                self.held.push(e);
             }
         }
     }
@@ -457,10 +508,16 @@ impl<M: Material> Newton<M> {
                 }
             }
         }
+        if let Some(first) = self.pattern.extra.first().map(|e| e.first) {
+            self.residual[first..].copy_from_slice(&self.q_residual);
+            for &e in &self.held {
+                self.residual[e] = 0.0;
+            }
+        }
     }
 
     /// du = base + eta delta on the free dofs.
-    fn step_to<const NODES: usize>(&self, s: &mut Solver<M, NODES>, eta: f64) {
+    fn step_to<const NODES: usize>(&mut self, s: &mut Solver<M, NODES>, eta: f64) {
         let (g, eq) = (&mut s.grid, &self.pattern.eq);
         for &n in &g.active {
             let n = n as usize;
@@ -469,6 +526,11 @@ impl<M: Material> Newton<M> {
                 if e != NONE {
                     g.du[n][d] = self.base[n][d] + eta * self.delta[e as usize];
                 }
+            }
+        }
+        if let Some(first) = self.pattern.extra.first().map(|e| e.first) {
+            for (j, q) in self.q.iter_mut().enumerate() {
+                *q = self.q_base[j] + eta * self.delta[first + j];
             }
         }
     }
@@ -485,6 +547,11 @@ impl<M: Material> Newton<M> {
                     let r = g.f_ext[n][d] + self.contact[n][d] - g.f_int[n][d];
                     sum += self.delta[e as usize] * r;
                 }
+            }
+        }
+        if let Some(first) = self.pattern.extra.first().map(|e| e.first) {
+            for (j, r) in self.q_residual.iter().enumerate() {
+                sum += self.delta[first + j] * r;
             }
         }
         sum
@@ -528,6 +595,7 @@ impl<M: Material> Newton<M> {
         for &n in &s.grid.active {
             self.base[n as usize] = s.grid.du[n as usize];
         }
+        self.q_base.copy_from_slice(&self.q);
         let s0: f64 = self
             .delta
             .iter()
@@ -576,12 +644,16 @@ impl<M: Material> Newton<M> {
         }
         let scale = now / last;
         self.set_free(s, |du| [scale * du[0], scale * du[1]]);
+        for (q, last) in self.q.iter_mut().zip(&self.q_last) {
+            *q = scale * last;
+        }
         let r = self.evaluate(s);
         if r.is_finite() && r < r_zero {
             return r;
         }
         self.set_free(s, |_| [0.0; 2]);
         s.bodies.start_newton(&mut s.grid.du);
+        self.q.fill(0.0);
         self.evaluate(s)
     }
 
@@ -619,7 +691,7 @@ impl<M: Material> Newton<M> {
         }
         if !s.bodies.is_empty() {
             s.bodies
-                .commit_newton(&s.mesh.nodes, s.formulation.mode == Mode::Large);
+                .commit_newton(&s.mesh.nodes, &self.q, s.formulation.mode == Mode::Large);
         }
         s.steps += iterations as u64;
         let rebuilds = s.grid.rebuilds;
@@ -704,6 +776,7 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
             for &n in &s.grid.active {
                 self.last_du[n as usize] = s.grid.du[n as usize];
             }
+            self.q_last.copy_from_slice(&self.q);
             self.last_size = size;
             self.commit(s, it)?;
             self.stages += 1;

@@ -44,6 +44,19 @@ pub struct Pattern {
     pub pos: Vec<u32>,
     /// Per active cell, the index in its ring of each of its padded nodes.
     pub own: Vec<[u32; 4]>,
+    /// Unknowns beyond the nodes' (a loaded body's motion), numbered after
+    /// theirs: per group, its first equation, its size and the nodes it
+    /// couples to.
+    pub extra: Vec<Extra>,
+}
+
+/// A group of unknowns beyond the nodes', coupled to each other and to
+/// every free dof of `nodes`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Extra {
+    pub first: usize,
+    pub size: usize,
+    pub nodes: Vec<u32>,
 }
 
 impl Pattern {
@@ -56,6 +69,18 @@ impl Pattern {
         ring: &Csr,
         free: &[[f64; 2]],
         active: &[u32],
+    ) -> Self {
+        Self::build_with::<NODES>(cells, cell_nodes, ring, free, active, &[])
+    }
+
+    /// The same with groups of further unknowns, each `(size, nodes)`.
+    pub fn build_with<const NODES: usize>(
+        cells: &[u32],
+        cell_nodes: &[[u32; 4]],
+        ring: &Csr,
+        free: &[[f64; 2]],
+        active: &[u32],
+        groups: &[(usize, Vec<u32>)],
     ) -> Self {
         let mut eq = vec![NONE; 2 * free.len()];
         let mut n_eq = 0usize;
@@ -82,6 +107,30 @@ impl Pattern {
                     }
                 }
             }
+        }
+        let mut extra = Vec::with_capacity(groups.len());
+        for (size, nodes) in groups {
+            let first = n_eq;
+            n_eq += size;
+            for j in first..n_eq {
+                for k in first..n_eq {
+                    entries.push((j as u32, k as u32));
+                }
+                for &m in nodes {
+                    for d in 0..2 {
+                        let e = eq[2 * m as usize + d];
+                        if e != NONE {
+                            entries.push((j as u32, e));
+                            entries.push((e, j as u32));
+                        }
+                    }
+                }
+            }
+            extra.push(Extra {
+                first,
+                size: *size,
+                nodes: nodes.clone(),
+            });
         }
         let (col_ptr, row_idx) = compress(n_eq, entries);
         let mut offsets = Vec::with_capacity(cells.len() + 1);
@@ -114,6 +163,7 @@ impl Pattern {
             .collect();
         Pattern {
             own,
+            extra,
             cells: cells.to_vec(),
             eq,
             n_eq,

@@ -382,9 +382,53 @@ impl RigidBody {
         [turned[0] + self.velocity[0], turned[1] + self.velocity[1]]
     }
 
+    /// How many unknowns its motion adds under Newton: a loaded or free
+    /// body's centre, and its angle if it turns.
+    pub fn unknowns(&self) -> usize {
+        match self.motion {
+            Motion::Force { .. } | Motion::Free => 2 + self.turns as usize,
+            _ => 0,
+        }
+    }
+
+    /// d torque / d angle of the load, its point turned by `angle` from
+    /// where the case put it (large deformation: it turns with the body,
+    /// its direction does not).
+    pub(super) fn torque_slope(&self, pressure: f64, angle: f64) -> f64 {
+        let Motion::Force {
+            direction,
+            eccentricity,
+        } = self.motion
+        else {
+            return 0.0;
+        };
+        let f = [
+            pressure * self.width * direction[0],
+            pressure * self.width * direction[1],
+        ];
+        let (s, c) = angle.sin_cos();
+        let e = [-direction[1] * eccentricity, direction[0] * eccentricity];
+        // d (R e) / d angle
+        let dr = [-s * e[0] - c * e[1], c * e[0] - s * e[1]];
+        cross(dr, f)
+    }
+
     /// The forces on a loaded or free body, and its moment: `pressure`
     /// times its width along its direction, its weight, the soil's push.
-    pub(super) fn applied(&self, pressure: f64, gravity: [f64; 2]) -> ([f64; 2], f64) {
+    /// In large deformation the load's point turns with the body; in small
+    /// strain it stays where the case put it.
+    pub(super) fn applied(&self, pressure: f64, gravity: [f64; 2], large: bool) -> ([f64; 2], f64) {
+        self.applied_turned(pressure, gravity, if large { self.angle } else { 0.0 })
+    }
+
+    /// The same with the load's point turned by `angle` from where the
+    /// case put it.
+    pub(super) fn applied_turned(
+        &self,
+        pressure: f64,
+        gravity: [f64; 2],
+        angle: f64,
+    ) -> ([f64; 2], f64) {
         let m = self.total_mass;
         let weight = [m * gravity[0], m * gravity[1]];
         match self.motion {
@@ -396,8 +440,7 @@ impl RigidBody {
                     pressure * self.width * direction[0],
                     pressure * self.width * direction[1],
                 ];
-                // the load's point turns with the body
-                let (s, c) = self.angle.sin_cos();
+                let (s, c) = angle.sin_cos();
                 let e = [-direction[1] * eccentricity, direction[0] * eccentricity];
                 let r = [c * e[0] - s * e[1], s * e[0] + c * e[1]];
                 ([f[0] + weight[0], f[1] + weight[1]], cross(r, f))
@@ -544,7 +587,7 @@ mod tests {
         });
         // I = sum m r^2 about the centre (0.5, 1): 4 x 0.5 x (0.25^2 + 0.5^2)
         assert!((b.inertia - 0.625).abs() < 1e-15);
-        let (f, torque) = b.applied(1.0, [0.0; 2]);
+        let (f, torque) = b.applied(1.0, [0.0; 2], true);
         // 1 Pa over the 1 m width, down, 0.25 m right of the centre: clockwise
         assert_eq!(f, [0.0, -1.0]);
         assert!((torque + 0.25).abs() < 1e-15);

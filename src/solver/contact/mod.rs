@@ -59,8 +59,10 @@ pub struct Bodies {
     touched: Vec<u32>,
     /// The nodes `contact_force` is set at.
     forced: Vec<u32>,
-    /// Under Newton: this step's springs ([`penalty`]).
+    /// Under Newton: this step's springs ([`penalty`]), and whether a
+    /// loaded body turns exactly (large deformation).
     springs: Vec<penalty::Spring>,
+    large: bool,
 }
 
 /// What the soil's grid gives the contact: per node its mass, whether it
@@ -87,6 +89,7 @@ impl Bodies {
             touched: Vec::with_capacity(n),
             forced: Vec::with_capacity(n),
             springs: Vec::new(),
+            large: false,
         }
     }
 
@@ -320,7 +323,7 @@ impl Bodies {
                 b.move_by(dt, large);
                 continue;
             }
-            let (applied, torque) = b.applied(pressure, gravity);
+            let (applied, torque) = b.applied(pressure, gravity, large);
             let m = b.total_mass;
             let f = [applied[0] + b.force[0], applied[1] + b.force[1]];
             for d in 0..2 {
