@@ -85,6 +85,8 @@ def main():
     chosen = [(n, c, s) for n, c, s in SPECS if not a.only or any(n.startswith(o) for o in a.only)]
     if a.implicit:
         chosen = [(n, c, s + ['solver.scheme="implicit"']) for n, c, s in chosen if n in IMPLICIT]
+    else:
+        chosen = [(n, c, s + ['solver.scheme="explicit"']) for n, c, s in chosen]
     specs = [(n, a.out, os.path.join(CASES, c), s) for n, c, s in chosen]
     results = common.run_all(a.jobs, specs)
     rows = []
@@ -183,7 +185,8 @@ def penetration(out_dir, per_cell=9, draw=False):
 
     run = drawn if draw else common.run
     r = run("penetration-rough" + tag, out_dir, os.path.join(CASES, "footing-rigid-rough.toml"),
-            [TALL, "solver.mode=large", "displacement.increment=0.01", "displacement.max=2.0",
+            # explicit: the mesh follows the footing in that scheme only
+            [TALL, 'solver.scheme="explicit"', "solver.mode=large", "displacement.increment=0.01", "displacement.max=2.0",
              # 4 particles a cell swing twice as far as 9 as they cross cells
              f"particles.per_cell={per_cell}", "bodies.0.moving_mesh=true",
              # undrained: suction holds the soil to the base (separating, the

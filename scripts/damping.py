@@ -34,7 +34,7 @@ def main():
         ("1.0 m quads (Gmsh)", [mesh("quad", 1.0)]),
         ("0.2 m quads (Gmsh)", [mesh("quad", 0.2)]),
     ]
-    common_sets = ["output.particles=false", "output.grid=false", "stop.steps_after_collapse=5"]
+    common_sets = ["solver.scheme=explicit", "output.particles=false", "output.grid=false", "stop.steps_after_collapse=5"]
     specs = []
     for tol in ("0.01", "0.001"):
         for k, (_, msets) in enumerate(footings):

@@ -28,8 +28,8 @@ common.ensure_venv()
 import make_meshes  # noqa: E402
 
 RUNS = {
-    "explicit": [],
-    "explicit tight": ["solver.force_tolerance=1e-3", "solver.energy_tolerance=1e-3",
+    "explicit": ["solver.scheme=explicit"],
+    "explicit tight": ["solver.scheme=explicit", "solver.force_tolerance=1e-3", "solver.energy_tolerance=1e-3",
                        "solver.max_steps_per_load_step=200000"],
     "implicit": ["solver.scheme=implicit", "load.increment=20e3"],
     "implicit tight": ["solver.scheme=implicit", "load.increment=2e3", "solver.newton_tolerance=1e-10",

@@ -145,7 +145,7 @@ def main():
             if os.path.exists(os.path.join(run["out"], "particles.pvd")):
                 render(run["out"], a.out, "regular 0.5 m quads, 4 particles per cell")
     if a.fine:
-        sets = ["mesh.block.h=0.1", "output.grid=false", "output.every=5", "stop.steps_after_collapse=10",
+        sets = ["solver.scheme=explicit", "mesh.block.h=0.1", "output.grid=false", "output.every=5", "stop.steps_after_collapse=10",
                 "output.fields=[\"displacement\", \"eps_p\", \"volume\"]"] + a.set
         r = common.run_all(1, [("fig7-quad-0.1", runs_dir, None, sets)])[0]
         render(r["out"], a.out, "regular 0.1 m quads, 4 particles per cell")

@@ -68,8 +68,8 @@ def main():
                     f"solver.evs={'false' if a.no_evs else 'true'}", "output.particles=false", "output.grid=false"]
             if a.weightless:
                 sets.append("gravity.enabled=false")
-            if a.scheme:
-                sets.append(f"solver.scheme={a.scheme}")
+            # explicit unless told: the studies' tables are
+            sets.append(f"solver.scheme={a.scheme or 'explicit'}")
             if a.tight:
                 sets += ["ultimate.bracket=1e-4", "solver.min_step_fraction=1e-4"]
             sets += a.set

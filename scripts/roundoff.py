@@ -35,7 +35,7 @@ def main():
         common.MPM = os.path.abspath(a.mpm)
     else:
         common.build()
-    off = ["output.particles=false", "output.grid=false"]
+    off = ["solver.scheme=explicit", "output.particles=false", "output.grid=false"]
     specs = []
     for tol in ("0.01", "0.001"):
         for k in range(a.runs):

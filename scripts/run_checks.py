@@ -21,9 +21,10 @@ def check_all(mpm, check, tmp, same_readers):
     # both run to collapse, so that particles cross cells and are reordered
     # in memory: frames must still list them in seed order. The Gmsh
     # triangles have cells of many sizes, so that particle masses differ and
-    # a particle given another's place is seen.
+    # a particle given another's place is seen. Explicit: its time steps
+    # reorder the particles (a Newton step does not).
     runs = (
-        ("quad", ["--set", "mesh.block.h=0.5", "--set", "load.max=700e3"]),
+        ("quad", ["--set", "solver.scheme=explicit", "--set", "mesh.block.h=0.5", "--set", "load.max=700e3"]),
         ("tri", [os.path.join(ROOT, "cases", "footing-fig6-tri.toml"), "--set", "load.max=700e3"]),
     )
     for cells, args in runs:
@@ -100,7 +101,8 @@ def check_killed_run(mpm_path, check, tmp):
     import subprocess
     import time
     out = os.path.join(tmp, "killed")
-    p = subprocess.Popen([mpm_path, "run", "-q", "--set", "mesh.block.h=0.25", "--set", "output.every=1", "--out", out],
+    # explicit: a run long enough to be killed mid-way (the writer is the same)
+    p = subprocess.Popen([mpm_path, "run", "-q", "--set", "solver.scheme=explicit", "--set", "mesh.block.h=0.25", "--set", "output.every=1", "--out", out],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     # both series: a frame's particles are written before its grid, so a
     # kill between them leaves the grid a frame behind (and still whole)

@@ -441,6 +441,8 @@ fn a_self_weight_stage_without_equilibrium_exits_non_zero() {
         "run",
         "-q",
         "--set",
+        "solver.scheme=explicit",
+        "--set",
         "solver.max_steps_per_load_step=5",
         "--set",
         "gravity.initial_stress=\"none\"",

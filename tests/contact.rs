@@ -200,8 +200,8 @@ fn bad_bodies_are_errors_naming_the_group_and_what_is_wrong() {
         ),
     ];
     let steps = "[displacement]\nincrement = 1e-3\nmax = 1e-2";
-    let sideways = format!("{steps}\n[solver]\nmode = \"large\"");
-    let small = format!("{steps}\n[solver]\nmode = \"small\"");
+    let sideways = format!("{steps}\n[solver]\nmode = \"large\"\nscheme = \"explicit\"");
+    let small = format!("{steps}\n[solver]\nmode = \"small\"\nscheme = \"explicit\"");
     let implicit = format!("{steps}\n[solver]\nmode = \"large\"\nscheme = \"implicit\"");
     let cases: Vec<_> = cases
         .iter()
@@ -244,6 +244,7 @@ fn a_smooth_wall_pushed_into_tresca_soil_carries_rankines_passive_thrust() {
     let case = Case::read(
         &file,
         &[
+            "solver.scheme=explicit".into(),
             "displacement.max=0.012".into(),
             "displacement.increment=2e-3".into(),
         ],
@@ -319,6 +320,7 @@ y = true
 enabled = true
 initial_stress = "k0"
 [solver]
+scheme = "explicit"
 mode = "{mode}"
 evs = false
 force_tolerance = 1e-4
@@ -419,6 +421,7 @@ y = true
 increment = 50e3
 max = 100e3
 [solver]
+scheme = "explicit"
 evs = false
 force_tolerance = 1e-4
 energy_tolerance = 1e-4
@@ -529,6 +532,7 @@ fn contact_gives_the_same_bits_on_1_and_2_threads() {
             // large deformation on the regular quads: the particles cross cells
             let uniform = common::root().join("meshes/footing-body-quad-0.2.msh");
             let sets = [
+                "solver.scheme=explicit".to_string(),
                 "displacement.max=0.003".to_string(),
                 "solver.mode=large".to_string(),
                 format!("mesh.file={}", uniform.display()),

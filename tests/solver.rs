@@ -348,6 +348,7 @@ fn supports_carry_the_weight_and_the_load() {
 #[test]
 fn the_reference_step_gets_its_extra_time_steps() {
     let case = Case::default_case(&[
+        "solver.scheme=explicit".into(),
         "load.max=10e3".into(),
         "solver.max_steps_per_load_step=800".into(),
         "output.particles=false".into(),

@@ -368,6 +368,8 @@ fn identical_on_one_and_two_threads(adaptive: bool) {
                 &format!("solver.threads={threads}"),
                 "--set",
                 &format!("solver.adaptive_damping={adaptive}"),
+                "--set",
+                "solver.scheme=explicit",
                 "--out",
                 out.to_str().unwrap(),
             ])
@@ -402,6 +404,8 @@ fn a_velocity_past_any_quasi_static_motion_stops_the_run() {
         .args([
             "run",
             "-q",
+            "--set",
+            "solver.scheme=explicit",
             "--set",
             "load.increment=1e12",
             "--set",

@@ -288,7 +288,7 @@ pub struct DisplacementOptions {
 pub enum Scheme {
     /// Dynamic relaxation: damped explicit time steps.
     Explicit,
-    /// Newton's method on the grid, with step cutting.
+    /// Newton's method on the grid, with step cutting: the default.
     Implicit,
 }
 
@@ -347,7 +347,7 @@ impl Default for SolverOptions {
             criterion: Criterion::Increment,
             max_steps_per_load_step: 20_000,
             threads: 0,
-            scheme: Scheme::Explicit,
+            scheme: Scheme::Implicit,
             newton_tolerance: 1e-8,
             max_iterations: 25,
             line_search: true,

@@ -43,6 +43,7 @@ pub fn solver<M: Material + TryFrom<AnyModel>, const NODES: usize>(
 /// tolerance is `ftol^2`).
 pub fn elastic_footing_settlement(nu: f64, evs: bool, ftol: f64) -> f64 {
     let sets = [
+        "solver.scheme=explicit".to_string(),
         format!("solver.evs={evs}"),
         "solver.mode=small".to_string(),
         "gravity.enabled=false".into(),
