@@ -56,8 +56,9 @@ def main():
         ph = r.get("phase_seconds") or {}
         its = max(r.get("newton_iterations", 0), 1)
         factors = lin.get("ldlt_factorisations", 0)
+        # the factorisation time holds faer's LU where LDLT failed: no rate then
         rate = (2 * lin.get("ldlt_multiply_adds", 0) * factors / ph["factorisation"] / 1e9
-                if ph.get("factorisation") else float("nan"))
+                if ph.get("factorisation") and not lin.get("lu_factorisations") else float("nan"))
         tight = TIGHT.get(m)
         if a.tight:
             t = common.run(f"quad-{m}-tight", out, None,
