@@ -389,54 +389,11 @@ fn a_body_on_a_symmetry_plane_only_translates_and_one_told_to_turn_there_is_refu
     }));
 }
 
-/// The whole-domain footing (meshes/footing-body-full) on elastic soil,
-/// weightless, under two 50 kPa load steps at eccentricity `e`.
+/// The whole-domain footing on elastic soil at eccentricity `e`, explicitly.
 fn eccentric_on_elastic_soil(e: f64) -> mpm::output::summary::Summary {
-    let mesh = common::root().join("meshes/footing-body-full-quad-0.2.msh");
-    let text = format!(
-        r#"
-[mesh]
-file = "{}"
-[[materials]]
-group = "soil"
-model = "elastic"
-E = 20e6
-nu = 0.3
-density = 1800.0
-[[bodies]]
-group = "footing"
-type = "rigid"
-density = 2400.0
-contact = "frictionless"
-force = [0.0, -1.0]
-eccentricity = {e}
-[[fixities]]
-group = "sides"
-x = true
-[[fixities]]
-group = "bottom"
-x = true
-y = true
-[load]
-increment = 50e3
-max = 100e3
-[solver]
-scheme = "explicit"
-evs = false
-force_tolerance = 1e-4
-energy_tolerance = 1e-4
-[output]
-every = 0
-"#,
-        mesh.display()
-    );
-    let case = Case::parse(std::path::Path::new("eccentric.toml"), &text, &[]).unwrap();
-    common::run_quietly(
-        &case,
-        std::path::Path::new("eccentric.toml"),
-        &format!("eccentric-{e}"),
-    )
-    .0
+    let solver =
+        "scheme = \"explicit\"\nevs = false\nforce_tolerance = 1e-4\nenergy_tolerance = 1e-4";
+    common::eccentric_footing(e, solver, &format!("eccentric-{e}"))
 }
 
 #[test]

@@ -213,54 +213,14 @@ fn coulomb_friction_under_newton_holds_a_block_where_tan_theta_is_below_mu_and_o
     );
 }
 
-/// The whole-domain footing (meshes/footing-body-full) on elastic soil,
-/// weightless, under two 50 kPa load steps at eccentricity `e`, in
-/// `scheme` (implicit: at contact penalty 1e4).
+/// The whole-domain footing on elastic soil at eccentricity `e`
+/// (tests/common), in small strain, in `scheme` (implicit: at contact
+/// penalty 1e4).
 fn eccentric(e: f64, scheme: &str) -> mpm::output::summary::Summary {
-    let mesh = common::root().join("meshes/footing-body-full-quad-0.2.msh");
-    let text = format!(
-        r#"
-[mesh]
-file = "{}"
-[[materials]]
-group = "soil"
-model = "elastic"
-E = 20e6
-nu = 0.3
-density = 1800.0
-[[bodies]]
-group = "footing"
-type = "rigid"
-density = 2400.0
-contact = "frictionless"
-force = [0.0, -1.0]
-eccentricity = {e}
-[[fixities]]
-group = "sides"
-x = true
-[[fixities]]
-group = "bottom"
-x = true
-y = true
-[load]
-increment = 50e3
-max = 100e3
-[solver]
-scheme = "{scheme}"
-mode = "small"
-evs = false
-contact_penalty = 1e4
-force_tolerance = 1e-6
-energy_tolerance = 1e-6
-max_steps_per_load_step = 200000
-[output]
-every = 0
-"#,
-        mesh.display()
+    let solver = format!(
+        "scheme = \"{scheme}\"\nmode = \"small\"\nevs = false\ncontact_penalty = 1e4\nforce_tolerance = 1e-6\nenergy_tolerance = 1e-6\nmax_steps_per_load_step = 200000"
     );
-    let case = Case::parse(Path::new("eccentric.toml"), &text, &[]).unwrap();
-    let name = format!("implicit-eccentric-{e}-{scheme}");
-    common::run_quietly(&case, Path::new("eccentric.toml"), &name).0
+    common::eccentric_footing(e, &solver, &format!("implicit-eccentric-{e}-{scheme}"))
 }
 
 #[test]

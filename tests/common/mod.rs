@@ -92,3 +92,46 @@ pub fn run_quietly(
     .unwrap();
     (s, out)
 }
+
+/// The whole-domain footing (meshes/footing-body-full) on elastic soil,
+/// weightless, under two 50 kPa load steps at eccentricity `e`, with the
+/// [solver] table's keys `solver`, run into a folder `name`.
+pub fn eccentric_footing(e: f64, solver: &str, name: &str) -> mpm::output::summary::Summary {
+    let mesh = root().join("meshes/footing-body-full-quad-0.2.msh");
+    let text = format!(
+        r#"
+[mesh]
+file = "{}"
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 20e6
+nu = 0.3
+density = 1800.0
+[[bodies]]
+group = "footing"
+type = "rigid"
+density = 2400.0
+contact = "frictionless"
+force = [0.0, -1.0]
+eccentricity = {e}
+[[fixities]]
+group = "sides"
+x = true
+[[fixities]]
+group = "bottom"
+x = true
+y = true
+[load]
+increment = 50e3
+max = 100e3
+[solver]
+{solver}
+[output]
+every = 0
+"#,
+        mesh.display()
+    );
+    let case = Case::parse(Path::new("eccentric.toml"), &text, &[]).unwrap();
+    run_quietly(&case, Path::new("eccentric.toml"), name).0
+}
