@@ -344,6 +344,10 @@ fn bad_case_files() {
         &["<default case>", "solver.damping"],
     );
     refused(
+        &["run", "--set", "solver.contact_penalty=0.5"],
+        &["<default case>", "solver.contact_penalty", "at least 1"],
+    );
+    refused(
         &["run", "--set", "nonsense"],
         &["--set nonsense", "key.path=value"],
     );
