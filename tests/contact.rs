@@ -292,45 +292,12 @@ fn footing_body(motion: &str) -> String {
     )
 }
 
-/// The case of [`footing_in_mode`] with these [[bodies]] tables.
+/// The case of [`footing_in_mode`] with these [[bodies]] tables, explicitly.
 fn footing_text(bodies: &str, rest: &str, mode: &str) -> String {
-    let mesh = common::root().join("meshes/footing-body-quad-0.2.msh");
-    format!(
-        r#"
-[mesh]
-file = "{}"
-[[materials]]
-group = "soil"
-model = "elastic"
-E = 20e6
-nu = 0.3
-density = 1800.0
-{bodies}
-[[fixities]]
-group = "symmetry"
-x = true
-[[fixities]]
-group = "far"
-x = true
-[[fixities]]
-group = "bottom"
-x = true
-y = true
-[gravity]
-enabled = true
-initial_stress = "k0"
-[solver]
-scheme = "explicit"
-mode = "{mode}"
-evs = false
-force_tolerance = 1e-4
-energy_tolerance = 1e-4
-[output]
-every = 1
-{rest}
-"#,
-        mesh.display()
-    )
+    let solver = format!(
+        "scheme = \"explicit\"\nmode = \"{mode}\"\nevs = false\nforce_tolerance = 1e-4\nenergy_tolerance = 1e-4"
+    );
+    common::footing_body_text(bodies, &solver, &format!("[output]\nevery = 1\n{rest}"))
 }
 
 /// The footing's weight per metre of the half model: 1 m x 0.4 m of

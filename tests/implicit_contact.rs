@@ -17,7 +17,6 @@ mod common;
 /// of the footing driven down, else its base's nodes pushed down (`rough`:
 /// held sideways too).
 fn elastic_footing(footing: Option<&str>, rough: bool, penalty: f64, threads: usize) -> Vec<f64> {
-    let mesh = common::root().join("meshes/footing-body-quad-0.2.msh");
     let (bodies, group) = match footing {
         Some(contact) => (
             format!(
@@ -30,45 +29,13 @@ fn elastic_footing(footing: Option<&str>, rough: bool, penalty: f64, threads: us
             format!("group = \"base\"\nrough = {rough}\n"),
         ),
     };
-    let text = format!(
-        r#"
-[mesh]
-file = "{}"
-[[materials]]
-group = "soil"
-model = "elastic"
-E = 20e6
-nu = 0.3
-density = 1800.0
-{bodies}
-[[fixities]]
-group = "symmetry"
-x = true
-[[fixities]]
-group = "far"
-x = true
-[[fixities]]
-group = "bottom"
-x = true
-y = true
-[gravity]
-enabled = true
-initial_stress = "k0"
-[displacement]
-{group}increment = 1e-3
-max = 5e-3
-[solver]
-scheme = "implicit"
-mode = "small"
-evs = false
-contact_penalty = {penalty}
-threads = {threads}
-[output]
-particles = false
-grid = false
-"#,
-        mesh.display()
+    let solver = format!(
+        "scheme = \"implicit\"\nmode = \"small\"\nevs = false\ncontact_penalty = {penalty}\nthreads = {threads}"
     );
+    let rest = format!(
+        "[displacement]\n{group}increment = 1e-3\nmax = 5e-3\n[output]\nparticles = false\ngrid = false"
+    );
+    let text = common::footing_body_text(&bodies, &solver, &rest);
     let case = Case::parse(Path::new("footing.toml"), &text, &[]).unwrap();
     let name = format!("implicit-footing-{footing:?}-{rough}-{penalty}-{threads}");
     let (_, out) = common::run_quietly(&case, Path::new("footing.toml"), &name);
@@ -256,43 +223,9 @@ fn a_free_footing_under_newton_rests_on_the_soil_with_its_weight() {
     // the half footing of meshes/footing-body on elastic soil, neither
     // driven nor loaded: its weight (1 m x 0.4 m of 2400 kg/m3) in the
     // self-weight stage, and a load step of nothing after it
-    let mesh = common::root().join("meshes/footing-body-quad-0.2.msh");
-    let text = format!(
-        r#"
-[mesh]
-file = "{}"
-[[materials]]
-group = "soil"
-model = "elastic"
-E = 20e6
-nu = 0.3
-density = 1800.0
-[[bodies]]
-group = "footing"
-type = "rigid"
-density = 2400.0
-contact = "frictionless"
-[[fixities]]
-group = "symmetry"
-x = true
-[[fixities]]
-group = "far"
-x = true
-[[fixities]]
-group = "bottom"
-x = true
-y = true
-[gravity]
-enabled = true
-[solver]
-scheme = "implicit"
-mode = "small"
-evs = false
-[output]
-every = 0
-"#,
-        mesh.display()
-    );
+    let bodies = "[[bodies]]\ngroup = \"footing\"\ntype = \"rigid\"\ndensity = 2400.0\ncontact = \"frictionless\"";
+    let solver = "scheme = \"implicit\"\nmode = \"small\"\nevs = false";
+    let text = common::footing_body_text(bodies, solver, "[output]\nevery = 0");
     let case = Case::parse(Path::new("free.toml"), &text, &[]).unwrap();
     let (summary, _) = common::run_quietly(&case, Path::new("free.toml"), "implicit-free-footing");
     let f = summary.bodies[0].force.unwrap();

@@ -135,3 +135,41 @@ every = 0
     let case = Case::parse(Path::new("eccentric.toml"), &text, &[]).unwrap();
     run_quietly(&case, Path::new("eccentric.toml"), name).0
 }
+
+/// Elastic soil (E 20 MPa, nu 0.3) on meshes/footing-body-quad-0.2, held
+/// at the symmetry plane, the far side and the bottom, self-weight under
+/// K0: with the [[bodies]] tables `bodies`, the [solver] table's keys
+/// `solver` and the tables after it `rest`.
+pub fn footing_body_text(bodies: &str, solver: &str, rest: &str) -> String {
+    let mesh = root().join("meshes/footing-body-quad-0.2.msh");
+    format!(
+        r#"
+[mesh]
+file = "{}"
+[[materials]]
+group = "soil"
+model = "elastic"
+E = 20e6
+nu = 0.3
+density = 1800.0
+{bodies}
+[[fixities]]
+group = "symmetry"
+x = true
+[[fixities]]
+group = "far"
+x = true
+[[fixities]]
+group = "bottom"
+x = true
+y = true
+[gravity]
+enabled = true
+initial_stress = "k0"
+[solver]
+{solver}
+{rest}
+"#,
+        mesh.display()
+    )
+}

@@ -407,9 +407,4 @@ impl Bodies {
             self.list[k].move_by(1.0, large);
         }
     }
-
-    /// The springs of this step.
-    pub fn springs(&self) -> &[Spring] {
-        &self.springs
-    }
 }
