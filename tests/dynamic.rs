@@ -103,6 +103,52 @@ fn a_free_fall_is_the_schemes_exact_discrete_motion() {
     assert!((last.front - first.front).abs() < 1e-12, "{last:?}");
 }
 
+#[test]
+fn the_active_grid_kept_up_through_a_fall_is_the_one_built_afresh() {
+    // the falling column fills the rows of cells below it and empties
+    // those above it (1.8 cm, into the floor's cells): the layout and the
+    // node list are updated, never redone
+    let case = falling_block(0.06);
+    let settings = setup(&case, Path::new("fall.toml"))
+        .unwrap()
+        .dynamic
+        .expect("a dynamic case");
+    let (mut s, _): (Solver<Elastic, 4>, _) = common::solver(&case);
+    let first = s.layout.cells.clone();
+    dynamic::run(&mut s, &settings, &mut Quiet, None).unwrap();
+    assert!(s.grid.rebuilds >= 3, "{} rebuilds", s.grid.rebuilds);
+    assert!(s.layout.cells != first);
+    let p = &s.particles;
+    let mut fresh = mpm::solver::Layout::empty(&s.mesh);
+    fresh.rebuild(&s.mesh, &p.cell, &p.id);
+    assert_eq!(s.layout.cells, fresh.cells);
+    assert!(s.layout.particles == fresh.particles);
+    assert_eq!(
+        (&s.layout.blocks, &s.layout.order, &s.layout.colour_start),
+        (&fresh.blocks, &fresh.order, &fresh.colour_start)
+    );
+    let mut nodes: Vec<u32> = fresh
+        .cells
+        .iter()
+        .flat_map(|&c| s.mesh.cells[c as usize][..s.mesh.kinds[c as usize].nodes()].to_vec())
+        .collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    assert_eq!(s.grid.active, nodes);
+    for n in 0..s.mesh.n_nodes() {
+        let around = fresh
+            .cells
+            .iter()
+            .filter(|&&c| s.mesh.cells[c as usize][..4].contains(&(n as u32)))
+            .count();
+        assert_eq!(s.grid.active_cells[n] as usize, around, "node {n}");
+        assert_eq!(s.grid.is_active[n], around > 0, "node {n}");
+        if around == 0 {
+            assert_eq!(s.grid.mass[n], 0.0, "node {n}");
+        }
+    }
+}
+
 /// The case's time series without the wall-clock column.
 fn series(out: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(out.join("time_series.csv")).unwrap();

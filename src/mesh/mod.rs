@@ -83,7 +83,7 @@ pub struct RawMesh {
 }
 
 /// Compressed rows: the items of row `r` are `items[offsets[r]..offsets[r + 1]]`.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Csr {
     pub offsets: Vec<u32>,
     pub items: Vec<u32>,

@@ -240,13 +240,13 @@ impl Explicit {
     }
 
     /// After the active set was rebuilt, this integrator's arrays are zero
-    /// on every node that was active before, as the grid's own are.
+    /// on every node that left it, as the grid's own are.
     fn clear_left_nodes<M: Material, const NODES: usize>(&mut self, s: &Solver<M, NODES>) {
         if self.rebuilds == s.grid.rebuilds {
             return;
         }
         self.rebuilds = s.grid.rebuilds;
-        for &n in &s.grid.was_active {
+        for &n in &s.grid.left {
             let n = n as usize;
             self.momentum[n] = [0.0; 2];
             self.velocity[n] = [0.0; 2];

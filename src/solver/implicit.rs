@@ -694,9 +694,9 @@ impl<M: Material> Newton<M> {
                 .commit_newton(&s.mesh.nodes, &self.q, s.formulation.mode == Mode::Large);
         }
         s.steps += iterations as u64;
-        let rebuilds = s.grid.rebuilds;
+        let relayouts = s.grid.relayouts;
         s.update_positions()?;
-        if s.grid.rebuilds != rebuilds {
+        if s.grid.relayouts != relayouts {
             s.scatter_mass();
             s.external_forces();
             s.internal_force();

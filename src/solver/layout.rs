@@ -42,7 +42,18 @@ pub struct Layout {
     /// between rebuilds).
     node_colours: Vec<u64>,
     fill: Vec<u32>,
+    /// The cells that became active, and stopped being, at the last
+    /// rebuild (added ascending).
+    pub added: Vec<u32>,
+    pub removed: Vec<u32>,
+    /// The blocks and cells before the last rebuild (scratch).
+    old_blocks: Vec<u32>,
+    old_cells: Vec<u32>,
 }
+
+/// A slot's mark, while a rebuild runs, for a cell just found holding
+/// particles.
+const ADDED: u32 = NONE - 1;
 
 impl Layout {
     /// A layout for particles in `cells` on `mesh`, in seed order.
@@ -68,38 +79,80 @@ impl Layout {
     pub fn reserve(&mut self, mesh: &Mesh, n_particles: usize) {
         let n = mesh.n_cells();
         self.cells.reserve(n);
+        self.old_cells.reserve(n);
+        self.added.reserve(n);
+        self.removed.reserve(n);
         self.fill.reserve(n);
         self.particles.offsets.reserve(n + 1);
         self.particles.items.reserve(n_particles);
         // every block but the last holds BLOCK particles or more
         let blocks = n.min(n_particles / BLOCK + 1);
         self.blocks.reserve(blocks + 1);
+        self.old_blocks.reserve(blocks + 1);
         self.order.reserve(blocks);
         self.block_colour.reserve(blocks);
         self.colour_start.reserve(COLOURS + 1);
     }
 
-    /// Redo everything for particles in `cells`, with seed indices `ids`.
-    /// Only cells and nodes that were or are active are touched: empty parts
-    /// of the mesh cost nothing.
-    pub fn rebuild(&mut self, mesh: &Mesh, cells: &[u32], ids: &[u32]) {
-        for &c in &self.cells {
-            self.slot[c as usize] = NONE;
-        }
-        self.cells.clear();
+    /// The layout for particles now in `cells`, with seed indices `ids`,
+    /// from the one before: the cells that filled and emptied are merged
+    /// into the active list, the rows are redone, and the blocks coloured
+    /// again only if their cuts moved. The result is a function of `cells`
+    /// and `ids` alone, never of the history. Returns whether the active
+    /// cells changed ([`Layout::added`] and [`Layout::removed`] say how).
+    pub fn rebuild(&mut self, mesh: &Mesh, cells: &[u32], ids: &[u32]) -> bool {
+        // each active cell's particles, and the cells newly holding some
+        let counts = &mut self.fill;
+        counts.clear();
+        counts.resize(self.cells.len(), 0);
+        self.added.clear();
         for &c in cells {
-            if self.slot[c as usize] == NONE {
-                self.slot[c as usize] = 0;
-                self.cells.push(c);
+            match self.slot[c as usize] {
+                NONE => {
+                    self.slot[c as usize] = ADDED;
+                    self.added.push(c);
+                }
+                ADDED => {}
+                s => counts[s as usize] += 1,
             }
         }
-        self.cells.sort_unstable();
+        self.removed.clear();
+        for (k, &n) in counts.iter().enumerate() {
+            if n == 0 {
+                self.removed.push(self.cells[k]);
+            }
+        }
+        let changed = !(self.added.is_empty() && self.removed.is_empty());
+        if changed {
+            for &c in &self.removed {
+                self.slot[c as usize] = NONE;
+            }
+            self.added.sort_unstable();
+            self.merge_cells();
+        }
+        self.fill_rows(cells, ids);
+        std::mem::swap(&mut self.blocks, &mut self.old_blocks);
+        self.cut_blocks();
+        if changed || self.blocks != self.old_blocks {
+            self.colour_blocks(mesh);
+        }
+        changed
+    }
+
+    /// The active cells: those kept (their slot still set) merged with
+    /// those added, both ascending; then every slot.
+    fn merge_cells(&mut self) {
+        let slot = &self.slot;
+        let kept = self
+            .cells
+            .iter()
+            .copied()
+            .filter(|&c| slot[c as usize] != NONE);
+        merge_ascending(kept, &self.added, &mut self.old_cells);
+        std::mem::swap(&mut self.cells, &mut self.old_cells);
         for (k, &c) in self.cells.iter().enumerate() {
             self.slot[c as usize] = k as u32;
         }
-        self.fill_rows(cells, ids);
-        self.cut_blocks();
-        self.colour_blocks(mesh);
     }
 
     /// The particles of each active cell (a counting sort), each row then
@@ -256,6 +309,19 @@ impl Layout {
     }
 }
 
+/// `out` = the ascending `a` and `b` merged (no value in both).
+pub fn merge_ascending(a: impl Iterator<Item = u32>, b: &[u32], out: &mut Vec<u32>) {
+    out.clear();
+    let mut b = b.iter().copied().peekable();
+    for x in a {
+        while let Some(y) = b.next_if(|&y| y < x) {
+            out.push(y);
+        }
+        out.push(x);
+    }
+    out.extend(b);
+}
+
 #[inline]
 fn cell_nodes(mesh: &Mesh, c: u32) -> &[u32] {
     &mesh.cells[c as usize][..mesh.kinds[c as usize].nodes()]
@@ -266,6 +332,79 @@ mod tests {
     use super::*;
     use crate::mesh::CellKind;
     use crate::mesh::block::Block;
+
+    /// Whether two layouts show the same: everything but their scratch.
+    fn alike(a: &Layout, b: &Layout) -> bool {
+        a.cells == b.cells
+            && a.slot == b.slot
+            && a.particles == b.particles
+            && a.blocks == b.blocks
+            && a.order == b.order
+            && a.colour_start == b.colour_start
+    }
+
+    #[test]
+    fn a_layout_kept_up_equals_one_built_afresh() {
+        let m = Block {
+            h: 0.05,
+            ..Default::default()
+        }
+        .mesh()
+        .unwrap();
+        let n_cells = m.n_cells() as u32;
+        // 4 particles in each of a band of cells, then moved about: some to
+        // cells already active, some to empty ones, emptying others
+        let mut cell: Vec<u32> = (0..n_cells / 2).flat_map(|c| [c; 4]).collect();
+        let ids: Vec<u32> = (0..cell.len() as u32).rev().collect();
+        let mut l = Layout::empty(&m);
+        l.reserve(&m, cell.len());
+        assert!(l.rebuild(&m, &cell, &ids));
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as u32
+        };
+        let (mut changed, mut same) = (0, 0);
+        for round in 0..60 {
+            let moves = if round % 3 == 0 { 1 } else { 1 + next() % 200 };
+            for _ in 0..moves {
+                let i = next() as usize % cell.len();
+                cell[i] = if round % 2 == 0 {
+                    // to a cell holding particles already
+                    cell[next() as usize % cell.len()]
+                } else {
+                    next() % n_cells
+                };
+            }
+            let before = l.cells.clone();
+            let c = l.rebuild(&m, &cell, &ids);
+            assert_eq!(c, l.cells != before, "round {round}");
+            assert!(
+                l.added
+                    .iter()
+                    .all(|a| !before.contains(a) && l.cells.contains(a))
+            );
+            assert!(
+                l.removed
+                    .iter()
+                    .all(|r| before.contains(r) && !l.cells.contains(r))
+            );
+            if c {
+                changed += 1
+            } else {
+                same += 1
+            }
+            let mut fresh = Layout::empty(&m);
+            fresh.rebuild(&m, &cell, &ids);
+            assert!(alike(&l, &fresh), "round {round}");
+        }
+        assert!(
+            changed > 5 && same > 5,
+            "{changed} rounds changed the cells, {same} did not"
+        );
+    }
 
     #[test]
     fn no_two_blocks_of_a_colour_share_a_node() {

@@ -3,7 +3,7 @@
 //! loads. Explicit-only arrays live in [`super::explicit`].
 
 use super::boundary::Loads;
-use super::layout::Layout;
+use super::layout::{Layout, merge_ascending};
 use super::par::{Shared, for_chunks};
 use super::problem::{Formulation, InitialStress, Problem};
 use super::{SetupError, SolveError, contact, evs, locate, moving_mesh, reorder};
@@ -29,10 +29,19 @@ pub struct Grid {
     /// Nodes of cells holding particles, ascending.
     pub active: Vec<u32>,
     pub is_active: Vec<bool>,
-    /// The active nodes before the last rebuild, and how many rebuilds
-    /// there have been: a driver with arrays of its own clears them there.
-    pub was_active: Vec<u32>,
+    /// Per node, the active cells around it.
+    pub active_cells: Vec<u16>,
+    /// The nodes that stopped being active at the last rebuild, and how
+    /// many rebuilds there have been: a driver with arrays of its own
+    /// clears them there.
+    pub left: Vec<u32>,
     pub rebuilds: u64,
+    /// How many times the particles' rows were redone (a rebuild or a
+    /// refill): the grid's sums are stale after each.
+    pub relayouts: u64,
+    /// Scratch for a rebuild.
+    joined: Vec<u32>,
+    merged: Vec<u32>,
 }
 
 /// Cached shape functions of each particle in its cell.
@@ -129,8 +138,12 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             free: vec![[1.0; 2]; n_nodes],
             active: Vec::with_capacity(n_nodes),
             is_active: vec![false; n_nodes],
-            was_active: Vec::with_capacity(n_nodes),
+            active_cells: vec![0; n_nodes],
+            left: Vec::with_capacity(n_nodes),
+            joined: Vec::with_capacity(n_nodes),
+            merged: Vec::with_capacity(n_nodes),
             rebuilds: 0,
+            relayouts: 0,
         };
         for (n, f) in fixed.iter().enumerate() {
             for d in 0..2 {
@@ -295,34 +308,54 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
         self.shape.grad[i] = g;
     }
 
-    /// Rebuild the active cells and nodes, the particles of each cell and the
-    /// colour lists after particles changed cell. Touches only the cells and
-    /// nodes that were or are active: empty parts of the mesh cost nothing.
+    /// The active cells and nodes, the particles of each cell and the
+    /// colour lists after particles changed cell. Touches only the cells
+    /// and nodes that were or are active, and the node list only where
+    /// cells filled or emptied: empty parts of the mesh cost nothing.
     pub fn refresh_active(&mut self) {
         let g = &mut self.grid;
-        for &n in &g.active {
-            let n = n as usize;
-            g.is_active[n] = false;
-            g.mass[n] = 0.0;
-            g.f_int[n] = [0.0; 2];
-            g.f_ext[n] = [0.0; 2];
-            g.du[n] = [0.0; 2];
-        }
-        std::mem::swap(&mut g.active, &mut g.was_active);
-        g.active.clear();
-        g.rebuilds += 1;
+        g.relayouts += 1;
         let l = &mut self.layout;
-        l.rebuild(&self.mesh, &self.particles.cell, &self.particles.id);
-        for &c in &l.cells {
-            let kind = self.mesh.kinds[c as usize].nodes();
-            for &n in &self.mesh.cells[c as usize][..kind] {
-                if !g.is_active[n as usize] {
+        if !l.rebuild(&self.mesh, &self.particles.cell, &self.particles.id) {
+            return;
+        }
+        g.rebuilds += 1;
+        // a node is active while a cell around it is: count them, the added
+        // first, so that a node between a cell added and one removed stays
+        let mesh = &self.mesh;
+        let nodes = |c: u32| &mesh.cells[c as usize][..mesh.kinds[c as usize].nodes()];
+        g.joined.clear();
+        for &c in &l.added {
+            for &n in nodes(c) {
+                let k = &mut g.active_cells[n as usize];
+                if *k == 0 {
                     g.is_active[n as usize] = true;
-                    g.active.push(n);
+                    g.joined.push(n);
+                }
+                *k += 1;
+            }
+        }
+        g.left.clear();
+        for &c in &l.removed {
+            for &n in nodes(c) {
+                let k = &mut g.active_cells[n as usize];
+                *k -= 1;
+                if *k == 0 {
+                    let n = n as usize;
+                    g.is_active[n] = false;
+                    g.mass[n] = 0.0;
+                    g.f_int[n] = [0.0; 2];
+                    g.f_ext[n] = [0.0; 2];
+                    g.du[n] = [0.0; 2];
+                    g.left.push(n as u32);
                 }
             }
         }
-        g.active.sort_unstable();
+        g.joined.sort_unstable();
+        let is_active = &g.is_active;
+        let kept = g.active.iter().copied().filter(|&n| is_active[n as usize]);
+        merge_ascending(kept, &g.joined, &mut g.merged);
+        std::mem::swap(&mut g.active, &mut g.merged);
     }
 
     /// Settlement of the monitored particle (downward positive), or the

@@ -127,6 +127,9 @@ pub struct RigidBody {
     /// The nodes where `present` is set, and were before the last scatter.
     pub(super) nodes: Vec<u32>,
     was: Vec<u32>,
+    /// Where the particles were at the last scatter: a body that has not
+    /// moved on a mesh that has not keeps its nodal field.
+    scattered_at: Vec<[f64; 2]>,
 }
 
 impl RigidBody {
@@ -263,6 +266,7 @@ impl RigidBody {
             present: vec![false; n],
             nodes: Vec::with_capacity(n),
             was: Vec::with_capacity(n),
+            scattered_at: Vec::new(),
         }
     }
 
@@ -282,8 +286,18 @@ impl RigidBody {
         self.moment += cross([x[0] - self.centre[0], x[1] - self.centre[1]], f);
     }
 
-    /// The body's nodal field where its particles are now.
-    pub(super) fn scatter(&mut self, mesh: &Mesh) {
+    /// The body's nodal field where its particles are now (`mesh_moves`:
+    /// a body carries the mesh with it, so no field can be kept).
+    pub(super) fn scatter(&mut self, mesh: &Mesh, mesh_moves: bool) {
+        if !mesh_moves && self.x == self.scattered_at {
+            // the same cells and the same gradients: only the step's
+            // decisions start afresh
+            for &n in &self.nodes {
+                self.stuck[n as usize] = false;
+            }
+            return;
+        }
+        self.scattered_at.clone_from(&self.x);
         for &n in &self.nodes {
             self.present[n as usize] = false;
             self.grad[n as usize] = [0.0; 2];

@@ -114,8 +114,9 @@ impl Bodies {
         active: &[bool],
         speed: f64,
     ) {
+        let mesh_moves = self.list.iter().any(|b| b.moving_mesh);
         for b in &mut self.list {
-            b.scatter(mesh);
+            b.scatter(mesh, mesh_moves);
             b.drive(speed);
         }
         self.normals::<NODES>(mesh, layout, soil, shape, active);

@@ -103,8 +103,9 @@ impl Bodies {
     /// node where it touches the soil, in the order of the bodies' names.
     pub fn begin_newton<const NODES: usize>(&mut self, soil: &SpringSetup, travel: f64) {
         let SpringSetup { mesh, nodes, .. } = soil;
+        let mesh_moves = self.list.iter().any(|b| b.moving_mesh);
         for b in &mut self.list {
-            b.scatter(mesh);
+            b.scatter(mesh, mesh_moves);
             b.drive(travel);
             b.force = [0.0; 2];
             b.moment = 0.0;
