@@ -12,6 +12,7 @@ meshes/collapse.geo, the domain sized for its run-out.
     python3 scripts/collapse.py --only 2 --h 0.01 --no-study   # one column on the coarse mesh (CI)
     python3 scripts/collapse.py --only 2 --h 0.01 --no-study --band 3.0:3.7   # exit 1 if the run-out ratio is outside
     python3 scripts/collapse.py --bui            # Bui et al.'s aluminium rods (a = 0.5, phi = 19.8 deg)
+    python3 scripts/collapse.py --throughput     # a = 2 on 0.0025 m cells, 2 threads, 3 runs one at a time
 
 Prints a table and writes results/collapse/{collapse.csv,collapse.md,
 runout.png,profiles.png}. Lube's fits of the run-out, (d - d0)/d0:
@@ -204,12 +205,18 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", help="where the runs and tables go [results/collapse]")
     ap.add_argument("--band", help="lo:hi of the first run's (d - d0)/d0: exit 1 outside")
+    ap.add_argument("--throughput", action="store_true",
+                    help="the particle-steps/s of the a = 2 collapse against its first 100 steps")
+    ap.add_argument("--repeats", type=int, default=3, help="runs for --throughput (the best of each is taken)")
     a = ap.parse_args()
     global OUT
     if a.out:
         OUT = os.path.abspath(a.out)
     common.build()
     os.makedirs(OUT, exist_ok=True)
+    if a.throughput:
+        throughput(0.0025 if a.h == 0.005 else a.h, a.repeats)
+        return
     ratios = a.only if a.only else [0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0]
     specs = []  # (name, a, h, ppc, variant, sets, reach)
     # the domain: twice Lube's run-out, and room for ours past it
@@ -272,6 +279,36 @@ def main():
         sys.exit(1)
     if a.band:
         common.check_band(a.band, results[0]["name"], results[0]["run_out_ratio"], "(d - d0)/d0")
+
+def throughput(h, repeats, threads=2):
+    """The a = 2 collapse on cells of h, `repeats` times one after another on
+    `threads` threads: each run's particle-steps/s over the whole collapse and
+    over its first 100 steps, and the best of each (the machine is shared:
+    the best is the run the fewest other jobs slowed)."""
+    msh = mesh(2.0, h, D0, OUT, 2.5 * max(lube_band(2.0)) + 1.0)
+    rows = []
+    for k in range(repeats):
+        r = common.run_case(CASE, os.path.join(OUT, f"throughput-{k}"), [f"mesh.file={json.dumps(msh)}"], threads)
+        if r.get("error"):
+            sys.exit(f"throughput run {k}: {r['error']}")
+        rows.append({
+            "run": k,
+            "particles": r["particles"],
+            "time_steps": r["time_steps"],
+            "whole_per_s": f"{r['particle_steps_per_second']:.3e}",
+            "first_100_per_s": f"{r['first_particle_steps_per_second']:.3e}",
+            "ratio": f"{r['particle_steps_per_second'] / r['first_particle_steps_per_second']:.3f}",
+            "relocate_share": f"{r['phase_fractions']['relocate']:.3f}",
+            "wall_s": f"{r['wall']:.1f}",
+        })
+        print(rows[-1], flush=True)
+    whole = max(float(r["whole_per_s"]) for r in rows)
+    first = max(float(r["first_100_per_s"]) for r in rows)
+    footer = (f"a = 2 on {h:g} m cells, {threads} threads, {repeats} runs one at a time: best over the whole "
+              f"collapse {whole:.3e} particle-steps/s, best over the first 100 steps {first:.3e}: "
+              f"{whole / first - 1:+.1%}")
+    print(common.write_table(os.path.join(OUT, "throughput.md"), rows, list(rows[0]), footer))
+
 
 if __name__ == "__main__":
     main()

@@ -5,6 +5,7 @@
 use super::mesh_grid;
 use super::progress::Progress;
 use super::vtk::{Array, Pvd, SYMMETRIC_TENSOR, Values, Vtu, id_names, write_atomic, write_vtu};
+use crate::solver::checkpoint::{CheckpointError, Reader, Words};
 use crate::solver::{StepRecord, View};
 use std::borrow::Cow;
 use std::io::{self, Write};
@@ -141,7 +142,7 @@ pub fn body_states(view: &View, deformable: &[(String, u16)]) -> Vec<BodyState> 
 impl RunFolder {
     /// Create (or reuse) `dir`, checking that it can be written.
     pub fn new(dir: &Path, frames: Frames, cohesion: f64, progress: Progress) -> io::Result<Self> {
-        let f = Self::new_keeping(dir, frames, cohesion, progress)?;
+        let f = Self::reopen(dir, frames, cohesion, progress)?;
         remove_stale_frames(dir).map_err(|e| {
             io::Error::new(
                 e.kind(),
@@ -151,8 +152,8 @@ impl RunFolder {
         Ok(f)
     }
 
-    /// The same, keeping what is in `dir`.
-    fn new_keeping(
+    /// The same, keeping what is in `dir` (a run to resume).
+    pub fn reopen(
         dir: &Path,
         frames: Frames,
         cohesion: f64,
@@ -195,7 +196,7 @@ impl RunFolder {
         framed: &[bool],
         bodies: bool,
     ) -> io::Result<Self> {
-        let mut f = RunFolder::new_keeping(dir, frames, f64::NAN, progress)?;
+        let mut f = RunFolder::reopen(dir, frames, f64::NAN, progress)?;
         for (r, &is) in rows.iter().zip(framed) {
             f.series_row(r);
             if !is || !(f.frames.particles || f.frames.grid) {
@@ -221,6 +222,47 @@ impl RunFolder {
         }
         f.last_framed = Some(rows.len() - 1);
         Ok(f)
+    }
+
+    /// What a quasi-static run's folder has written, for a checkpoint: the
+    /// tables' rows and the frames' collections.
+    pub fn save_words(&self, w: &mut Words) {
+        for t in [&self.rows, &self.body_rows, &self.reaction_rows] {
+            w.text(t);
+        }
+        for pvd in [&self.particles_pvd, &self.grid_pvd, &self.bodies_pvd] {
+            w.u(pvd.entries.len() as u64);
+            for (time, name) in &pvd.entries {
+                w.f(*time);
+                w.text(name);
+            }
+        }
+        w.u(self.frame_count as u64);
+        w.u(self.last_framed.map_or(0, |k| k as u64 + 1));
+    }
+
+    /// Back to what [`RunFolder::save_words`] kept, in a folder opened by
+    /// [`RunFolder::reopen`]: the rows and frames up to the checkpoint are
+    /// kept; later ones are written again.
+    pub fn load_words(&mut self, r: &mut Reader) -> Result<(), CheckpointError> {
+        self.rows = r.text()?;
+        self.body_rows = r.text()?;
+        self.reaction_rows = r.text()?;
+        for pvd in [
+            &mut self.particles_pvd,
+            &mut self.grid_pvd,
+            &mut self.bodies_pvd,
+        ] {
+            let n = r.any_len()?;
+            pvd.entries.clear();
+            for _ in 0..n {
+                let time = r.f()?;
+                pvd.entries.push((time, r.text()?));
+            }
+        }
+        self.frame_count = r.u()? as usize;
+        self.last_framed = r.u()?.checked_sub(1).map(|k| k as usize);
+        Ok(())
     }
 
     fn wants(&self, field: &str) -> bool {

@@ -14,6 +14,7 @@ use crate::output::folder::{Frames, RunFolder};
 use crate::output::progress::Progress;
 use crate::output::summary::{AfterRunAway, DynamicSummary, Reaction, StrengthSummary, Summary};
 use crate::output::vtk::write_atomic;
+use crate::solver::checkpoint::{CheckpointError, Reader, Words};
 use crate::solver::limit::{self, Reading};
 use crate::solver::loading::{self, Control, Driven, Observer, StepRecord, StopReason, View};
 use crate::solver::{Driver, Newton, NewtonSettings, Solver};
@@ -192,7 +193,13 @@ struct Watch<'a> {
     steps_after_collapse: Option<usize>,
     driven: Driven,
     reading: Reading,
+    /// The case's, for the checkpoints.
+    fingerprint: u64,
 }
+
+/// Load steps between a quasi-static run's checkpoints when it writes no
+/// frames between the first and the last.
+const CHECKPOINT_EVERY: usize = 10;
 
 impl Observer for Watch<'_> {
     fn load_step(&mut self, view: &View, records: &[StepRecord]) -> std::io::Result<Control> {
@@ -209,6 +216,63 @@ impl Observer for Watch<'_> {
     fn interrupted(&self) -> bool {
         INTERRUPTED.load(Ordering::Relaxed)
     }
+
+    /// A checkpoint with every frame (after the self-weight, then every
+    /// `output.every` load steps).
+    fn checkpoint(
+        &mut self,
+        records: &[StepRecord],
+        write: &mut dyn FnMut(&mut Words),
+    ) -> std::io::Result<()> {
+        let k = records.last().map_or(0, |r| r.load_step);
+        let every = match self.folder.frames.every {
+            0 => CHECKPOINT_EVERY,
+            n => n,
+        };
+        if !k.is_multiple_of(every) {
+            return Ok(());
+        }
+        let mut w = Words::new(self.fingerprint);
+        self.folder.save_words(&mut w);
+        write(&mut w);
+        let bytes = w.bytes();
+        write_atomic(&self.folder.dir.join(dynamic::CHECKPOINT), |f| {
+            f.write_all(&bytes)
+        })
+    }
+}
+
+/// A checkpoint being read back, and its file (for the messages).
+struct Checkpoint {
+    path: PathBuf,
+    reader: Reader,
+}
+
+impl Checkpoint {
+    /// The checkpoint in `dir` of the case with `fingerprint`.
+    fn open(dir: &Path, fingerprint: u64) -> Result<Self, InputError> {
+        let path = dir.join(dynamic::CHECKPOINT);
+        let bytes = std::fs::read(&path).map_err(|e| {
+            InputError::new(
+                &path,
+                format!("cannot read the checkpoint to resume from: {e}"),
+            )
+        })?;
+        let reader = Reader::open(&bytes, fingerprint).map_err(|e| refuse(&path, e))?;
+        Ok(Checkpoint { path, reader })
+    }
+
+    /// `f` on the reader, its error said as a refusal.
+    fn read<T>(
+        &mut self,
+        f: impl FnOnce(&mut Reader) -> Result<T, CheckpointError>,
+    ) -> Result<T, InputError> {
+        f(&mut self.reader).map_err(|e| refuse(&self.path, e))
+    }
+}
+
+fn refuse(path: &Path, e: CheckpointError) -> InputError {
+    InputError::new(path, format!("cannot resume: the checkpoint is {e}"))
 }
 
 impl Job<'_> {
@@ -256,24 +320,37 @@ impl Job<'_> {
         let progress = Progress::new(opts.progress, loading.steps()).verbose(opts.verbose);
         let as_run = as_run(case);
         // a resumed run goes on from its checkpoint, in the folder it ran in
+        if opts.resume {
+            if reduction.is_some() {
+                return Err(InputError::new(
+                    case_file,
+                    "--resume is for dynamic and quasi-static runs; a strength reduction (analysis.type) starts again",
+                )
+                .into());
+            }
+            if let Some(b) = case.bodies.iter().position(|b| b.moving_mesh) {
+                return Err(InputError::new(
+                    case_file,
+                    format!("--resume: a checkpoint does not keep a moving mesh (bodies.{b}.moving_mesh); run the case again"),
+                )
+                .into());
+            }
+        }
         let resume = match (opts.resume, dynamic.is_some()) {
-            (false, _) => None,
             (true, true) => Some(dynamic::read_checkpoint(
                 &mut solver,
                 &opts.out,
                 fingerprint(&as_run),
             )?),
-            (true, false) => {
-                return Err(InputError::new(
-                    case_file,
-                    "--resume is for dynamic runs ([analysis] type = \"dynamic\"); a quasi-static run starts again",
-                )
-                .into());
-            }
+            _ => None,
         };
-        let mut folder = match &resume {
-            None => RunFolder::new(&opts.out, frames, cohesion.unwrap_or(f64::NAN), progress),
-            Some(r) => RunFolder::resume(
+        let mut checkpoint = match (opts.resume, dynamic.is_some()) {
+            (true, false) => Some(Checkpoint::open(&opts.out, fingerprint(&as_run))?),
+            _ => None,
+        };
+        let cohesion_or_nan = cohesion.unwrap_or(f64::NAN);
+        let mut folder = match (&resume, &checkpoint) {
+            (Some(r), _) => RunFolder::resume(
                 &opts.out,
                 frames,
                 progress,
@@ -281,8 +358,16 @@ impl Job<'_> {
                 &r.framed,
                 !solver.bodies.is_empty(),
             ),
+            (None, Some(_)) => RunFolder::reopen(&opts.out, frames, cohesion_or_nan, progress),
+            (None, None) => RunFolder::new(&opts.out, frames, cohesion_or_nan, progress),
         }
         .map_err(output_error(&opts.out))?;
+        // a quasi-static checkpoint: the folder's words, the solver's, then
+        // (once the driver is made) the driver's and the loading's
+        if let Some(c) = checkpoint.as_mut() {
+            c.read(|r| folder.load_words(r))?;
+            c.read(|r| solver.load_words(r))?;
+        }
         let case_copy = opts.out.join("case.toml");
         let text = as_run.to_toml().map_err(|e| {
             InputError::new(case_file, format!("cannot write the case as run: {e}"))
@@ -330,6 +415,7 @@ impl Job<'_> {
             steps_after_collapse: case.stop.steps_after_collapse,
             driven: loading.driven,
             reading: case.reading(),
+            fingerprint: fingerprint(&as_run),
         };
         let Loaded {
             records,
@@ -341,11 +427,13 @@ impl Job<'_> {
         } = match scheme {
             Scheme::Explicit => {
                 let mut driver = r.driver(&solver);
-                load(&mut solver, &mut driver, &loading, &mut watch)
+                let resume = resume_loading(&mut checkpoint, &solver, &mut driver)?;
+                load(&mut solver, &mut driver, &loading, &mut watch, resume)
             }
             Scheme::Implicit => {
                 let mut driver = Newton::new(&solver, newton);
-                load(&mut solver, &mut driver, &loading, &mut watch)
+                let resume = resume_loading(&mut checkpoint, &solver, &mut driver)?;
+                load(&mut solver, &mut driver, &loading, &mut watch, resume)
             }
         }
         .map_err(output_error(&opts.out))?;
@@ -473,10 +561,17 @@ fn as_run(case: &Case) -> Case {
 }
 
 /// What a checkpoint must have been made with: the case as run, but for
-/// what a resumed run may change (the end time, when to call the material
-/// at rest, the threads: the bits are the same on any count).
+/// what a resumed run may change (the end time, the largest load or
+/// settlement, when to call the material at rest, the threads: the bits
+/// are the same on any count).
 pub fn fingerprint(as_run: &Case) -> u64 {
     let mut c = as_run.clone();
+    if let Some(l) = c.load.as_mut() {
+        l.max = 0.0;
+    }
+    if let Some(d) = c.displacement.as_mut() {
+        d.max = 0.0;
+    }
     c.analysis.end_time = 0.0;
     c.analysis.at_rest = None;
     c.solver.threads = 0;
@@ -493,6 +588,22 @@ fn soil_geometry(case: &Case, mesh: &crate::mesh::Mesh) -> Option<(f64, f64)> {
         hi = hi.max(mesh.nodes[n as usize][1]);
     }
     Some((m.density * case.gravity.g, hi - lo))
+}
+
+/// The driver's and the loading's state from a quasi-static checkpoint,
+/// the last of it.
+fn resume_loading<M: Material, const NODES: usize, D: Driver<M, NODES>>(
+    checkpoint: &mut Option<Checkpoint>,
+    solver: &Solver<M, NODES>,
+    driver: &mut D,
+) -> Result<Option<loading::Resume>, InputError> {
+    let Some(c) = checkpoint.as_mut() else {
+        return Ok(None);
+    };
+    c.read(|r| driver.resume(solver, r))?;
+    let resume = c.read(loading::Resume::load)?;
+    c.read(|r| r.finish())?;
+    Ok(Some(resume))
 }
 
 /// What a loading gave.
@@ -516,9 +627,10 @@ fn load<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     driver: &mut D,
     loading: &loading::Loading,
     watch: &mut Watch,
+    resume: Option<loading::Resume>,
 ) -> std::io::Result<Loaded> {
     let start = Instant::now();
-    let (records, stop) = loading::run(solver, driver, loading, watch)?;
+    let (records, stop) = loading::run_from(solver, driver, loading, watch, resume)?;
     let wall = start.elapsed().as_secs_f64();
     watch.folder.progress.finish();
     let last = records.last().map_or(0, |r| r.load_step);

@@ -1,7 +1,8 @@
 //! A run's state as 64-bit words, to resume from with the same bits: the
 //! particles, their material states, shape functions and displacements,
-//! the grid's displacement, the bodies' motion and contact memory, and
-//! the step count. Words, not a text format, so that every f64 comes back
+//! the grid's displacement, the load's level and points, the bodies'
+//! motion and contact memory, and the step count (the drivers and the
+//! loops append their own). Words, not a text format, so that every f64 comes back
 //! bit for bit. A header names the format, the build and the case; a
 //! checksum at the end finds a damaged file.
 
@@ -9,7 +10,7 @@ use super::Solver;
 use crate::material::Material;
 
 /// The layout of the words; a change of it is a new format.
-pub const FORMAT: u64 = 1;
+pub const FORMAT: u64 = 2;
 const MAGIC: u64 = u64::from_le_bytes(*b"mpm-ckpt");
 
 /// Why a checkpoint cannot be resumed from.
@@ -39,7 +40,7 @@ pub fn fingerprint(bytes: &[u8]) -> u64 {
 }
 
 fn build() -> u64 {
-    fingerprint(concat!(env!("CARGO_PKG_VERSION"), "/format 1").as_bytes())
+    fingerprint(format!("{}/format {FORMAT}", env!("CARGO_PKG_VERSION")).as_bytes())
 }
 
 /// Words being written.
@@ -74,6 +75,15 @@ impl Words {
     pub fn us<T: Copy + Into<u64>>(&mut self, xs: &[T]) {
         self.u(xs.len() as u64);
         xs.iter().for_each(|&v| self.u(v.into()));
+    }
+    /// Text, as its length and its bytes packed eight to a word.
+    pub fn text(&mut self, t: &str) {
+        self.u(t.len() as u64);
+        for c in t.as_bytes().chunks(8) {
+            let mut b = [0u8; 8];
+            b[..c.len()].copy_from_slice(c);
+            self.u(u64::from_le_bytes(b));
+        }
     }
     /// The bytes of the file: the words and their checksum.
     pub fn bytes(&self) -> Vec<u8> {
@@ -188,6 +198,19 @@ impl Reader {
         }
         Ok(())
     }
+    /// Text written by [`Words::text`].
+    pub fn text(&mut self) -> Read<String> {
+        let n = self.u()? as usize;
+        if n > 8 * self.words.len() {
+            return Err(CheckpointError::Damaged("a length past its end"));
+        }
+        let mut bytes = Vec::with_capacity(n + 8);
+        for _ in 0..n.div_ceil(8) {
+            bytes.extend(self.u()?.to_le_bytes());
+        }
+        bytes.truncate(n);
+        String::from_utf8(bytes).map_err(|_| CheckpointError::Damaged("bad text"))
+    }
     /// Every word read.
     pub fn finish(&self) -> Read<()> {
         if self.at != self.words.len() {
@@ -228,6 +251,16 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             words.iter().for_each(|&v| w.f(v));
         }
         w.fs(&self.grid.u);
+        let l = &self.loads;
+        w.f(l.pressure);
+        w.f(l.settlement);
+        w.u(l.points.len() as u64);
+        for p in &l.points {
+            w.u(p.particle as u64);
+            w.fs(&[p.force, p.offset]);
+            w.f1(&p.n);
+            w.us(&p.nodes);
+        }
         w.u(self.reorder.moved as u64);
         w.u(self.reorder.count);
         w.u(self.monitor as u64);
@@ -277,6 +310,24 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
             *s = M::state_from_words(&words);
         }
         r.fs(&mut self.grid.u)?;
+        let (n_p, n_nodes) = (self.particles.len() as u32, self.mesh.n_nodes() as u32);
+        let l = &mut self.loads;
+        l.pressure = r.f()?;
+        l.settlement = r.f()?;
+        r.sized(l.points.len())?;
+        for p in l.points.iter_mut() {
+            p.particle = u32::try_from(r.u()?).unwrap_or(u32::MAX);
+            let mut fo = [[0.0; 2]; 2];
+            r.fs(&mut fo)?;
+            [p.force, p.offset] = fo;
+            r.f1(&mut p.n)?;
+            r.u32s(&mut p.nodes)?;
+            if p.particle >= n_p || p.nodes.iter().any(|&n| n >= n_nodes) {
+                return Err(CheckpointError::Damaged(
+                    "a load point's particle or node out of range",
+                ));
+            }
+        }
         self.reorder.moved = r.u()? as usize;
         self.reorder.count = r.u()?;
         self.monitor = r.u()? as usize;

@@ -2,7 +2,8 @@
 //! dynamic relaxation with explicit time steps here, Newton's method in
 //! [`super::implicit`].
 
-use super::explicit::Explicit;
+use super::checkpoint::{CheckpointError, Reader, Words};
+use super::explicit::{Damping, Explicit};
 use super::{SolveError, Solver};
 use crate::material::Material;
 
@@ -70,6 +71,18 @@ pub trait Driver<M: Material, const NODES: usize> {
 
     /// Back to what [`Driver::save`] kept, after the solver's restore.
     fn restore(&mut self, _s: &Solver<M, NODES>) {}
+
+    /// Append what the driver carries from one load step to the next, for
+    /// a checkpoint at a step's end. A driver may also drop there what it
+    /// only keeps to save work (Newton's factors), so that the run and a
+    /// run resumed from the checkpoint go on alike.
+    fn checkpoint(&mut self, _w: &mut Words) {}
+
+    /// Back to what [`Driver::checkpoint`] wrote, after the solver's
+    /// [`Solver::load_words`].
+    fn resume(&mut self, _s: &Solver<M, NODES>, _r: &mut Reader) -> Result<(), CheckpointError> {
+        Ok(())
+    }
 
     /// The nodal velocities, for output, where the driver has them.
     fn node_velocity(&self) -> Option<&[[f64; 2]]> {
@@ -312,6 +325,42 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
         e.momentum.fill([0.0; 2]);
         e.acc.fill([0.0; 2]);
         e.mark_current(s);
+    }
+
+    fn checkpoint(&mut self, w: &mut Words) {
+        let e = &self.explicit;
+        match e.damping {
+            Damping::Local { alpha } => {
+                w.u(0);
+                w.f(alpha);
+            }
+            Damping::Adaptive { c } => {
+                w.u(1);
+                w.f(c);
+            }
+        }
+        w.fs(&e.f_int_prev);
+        w.fs(&e.velocity);
+        w.f(e.dt);
+        w.f(e.w_ext);
+        w.f(self.reaction_per_settlement);
+    }
+
+    fn resume(&mut self, _s: &Solver<M, NODES>, r: &mut Reader) -> Result<(), CheckpointError> {
+        let e = &mut self.explicit;
+        let kind = r.u()?;
+        let value = r.f()?;
+        e.damping = match (kind, e.damping) {
+            (0, Damping::Local { .. }) => Damping::Local { alpha: value },
+            (1, Damping::Adaptive { .. }) => Damping::Adaptive { c: value },
+            _ => return Err(CheckpointError::Damaged("another damping")),
+        };
+        r.fs(&mut e.f_int_prev)?;
+        r.fs(&mut e.velocity)?;
+        e.dt = r.f()?;
+        e.w_ext = r.f()?;
+        self.reaction_per_settlement = r.f()?;
+        Ok(())
     }
 
     fn node_velocity(&self) -> Option<&[[f64; 2]]> {

@@ -15,6 +15,7 @@
 //! volumetric strain ([`super::evs::EvsLinear`]), so the discrete equations
 //! are the explicit step's and both schemes converge to one answer.
 
+use super::checkpoint::{CheckpointError, Reader, Words};
 use super::contact::SoilNodes;
 use super::contact::penalty::{Dof, PENALTY, SpringSetup};
 use super::driver::{Driver, Equilibrium, Stage};
@@ -800,6 +801,36 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
 
     fn residuals(&self) -> &[f64] {
         &self.residuals
+    }
+
+    fn checkpoint(&mut self, w: &mut Words) {
+        w.fs(&self.last_du);
+        match self.last_size {
+            None => w.u(0),
+            Some((settlement, size)) => {
+                w.u(1 + settlement as u64);
+                w.f(size);
+            }
+        }
+        w.f1(&self.q_last);
+        w.u(self.stages as u64);
+        // the factors, and what the linear solver learnt of them, are not
+        // kept: the next stage starts afresh here, as a resumed one does
+        if let Some(old) = self.linear.take() {
+            self.counts = self.counts + old.counts;
+        }
+    }
+
+    fn resume(&mut self, _s: &Solver<M, NODES>, r: &mut Reader) -> Result<(), CheckpointError> {
+        r.fs(&mut self.last_du)?;
+        self.last_size = match r.u()? {
+            0 => None,
+            k @ (1 | 2) => Some((k == 2, r.f()?)),
+            _ => return Err(CheckpointError::Damaged("a bad stage size")),
+        };
+        r.f1(&mut self.q_last)?;
+        self.stages = r.u()? as usize;
+        Ok(())
     }
 
     fn counts(&self) -> Vec<(&'static str, u64)> {

@@ -2,6 +2,7 @@
 //! in steps, each brought to equilibrium by a [`Driver`]; an [`Observer`]
 //! sees every step and may end the loading.
 
+use super::checkpoint::{CheckpointError, Reader, Words};
 use super::driver::{Driver, Stage};
 use super::snapshot::Snapshot;
 use super::state::Grid;
@@ -168,6 +169,16 @@ pub trait Observer {
     fn interrupted(&self) -> bool {
         false
     }
+    /// After the step `records` ends with, its state committed: where the
+    /// observer keeps checkpoints, `write` appends the state to resume
+    /// from (the solver's, the driver's, the loading's).
+    fn checkpoint(
+        &mut self,
+        _records: &[StepRecord],
+        _write: &mut dyn FnMut(&mut Words),
+    ) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 impl<M: Material, const NODES: usize> Solver<M, NODES> {
@@ -226,20 +237,60 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     l: &Loading,
     obs: &mut dyn Observer,
 ) -> std::io::Result<(Vec<StepRecord>, StopReason)> {
-    let mut records: Vec<StepRecord> = Vec::new();
+    run_from(s, driver, l, obs, None)
+}
+
+/// Where a loading resumed from a checkpoint goes on: the records so far
+/// and the loop's own state at the end of the last of them.
+#[derive(Clone, Debug)]
+pub struct Resume {
+    pub records: Vec<StepRecord>,
+    /// The level reached, in increments, and the next step's size.
+    units: f64,
+    step: f64,
+    /// The next load step's number.
+    k: usize,
+    initial: Option<f64>,
+    collapsed: bool,
+    last_slope: Option<f64>,
+}
+
+/// [`run`], or its continuation from `resume` (the solver and the driver
+/// already put back by [`Solver::load_words`] and [`Driver::resume`]).
+pub fn run_from<M: Material, const NODES: usize, D: Driver<M, NODES>>(
+    s: &mut Solver<M, NODES>,
+    driver: &mut D,
+    l: &Loading,
+    obs: &mut dyn Observer,
+    resume: Option<Resume>,
+) -> std::io::Result<(Vec<StepRecord>, StopReason)> {
     let explicit = driver.time_step().is_some();
     let mut snap = Snapshot::default();
-    // the level in units of the increment: whole numbers, or binary
-    // fractions of them after a cut, so levels are exact multiples
-    let (mut units, mut step) = (0.0f64, 1.0f64);
+    let first = if l.gravity { 0 } else { 1 };
+    let Resume {
+        mut records,
+        // the level in units of the increment: whole numbers, or binary
+        // fractions of them after a cut, so levels are exact multiples
+        mut units,
+        mut step,
+        mut k,
+        // the elastic settlement per unit pressure, from the first load
+        // step; whether a steep step was taken (the collapse has begun)
+        mut initial,
+        mut collapsed,
+        // the last load step's settlement per unit pressure
+        mut last_slope,
+    } = resume.unwrap_or(Resume {
+        records: Vec::new(),
+        units: 0.0,
+        step: 1.0,
+        k: first,
+        initial: None,
+        collapsed: false,
+        last_slope: None,
+    });
     let end = l.steps() as f64;
-    let (mut k, mut spent, mut cuts) = (if l.gravity { 0 } else { 1 }, 0, 0);
-    // the elastic settlement per unit pressure, from the first load step;
-    // whether a steep step was taken (the collapse has begun)
-    let mut initial: Option<f64> = None;
-    let mut collapsed = false;
-    // the last load step's settlement per unit pressure
-    let mut last_slope: Option<f64> = None;
+    let (mut spent, mut cuts) = (0, 0);
     while k == 0 || units < end {
         let target = (units + step).min(end);
         let level = target * l.increment.max(0.0);
@@ -395,6 +446,13 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         k += 1;
         spent = 0;
         cuts = 0;
+        let mut write = |w: &mut Words| {
+            s.save_words(w);
+            driver.checkpoint(w);
+            let state = (units, step, k, initial, collapsed, last_slope);
+            Resume::save(&records, state, w);
+        };
+        obs.checkpoint(&records, &mut write)?;
         if let Some(limit) = l.max_settlement
             && k > 1
             && records.last().expect("this step").settlement > limit
@@ -406,6 +464,95 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         }
     }
     Ok((records, StopReason::MaxLoad))
+}
+
+type LoopState = (f64, f64, usize, Option<f64>, bool, Option<f64>);
+
+fn save_option(x: Option<f64>, w: &mut Words) {
+    w.u(x.is_some() as u64);
+    w.f(x.unwrap_or(0.0));
+}
+
+fn load_option(r: &mut Reader) -> Result<Option<f64>, CheckpointError> {
+    let some = r.u()? != 0;
+    let x = r.f()?;
+    Ok(some.then_some(x))
+}
+
+impl StepRecord {
+    fn save(&self, w: &mut Words) {
+        w.u(self.load_step as u64);
+        w.f(self.pressure);
+        w.f(self.settlement);
+        w.u(self.converged as u64);
+        w.u(self.time_steps as u64);
+        w.f(self.force_error);
+        w.f(self.energy_error);
+        w.u(self.newton_iterations as u64);
+        w.u(self.cuts as u64);
+        w.f1(&self.residuals);
+        save_option(self.footing_settlement, w);
+        save_option(self.loaded_width, w);
+        w.f(self.heave);
+    }
+
+    fn load(r: &mut Reader) -> Result<Self, CheckpointError> {
+        Ok(StepRecord {
+            load_step: r.u()? as usize,
+            pressure: r.f()?,
+            settlement: r.f()?,
+            converged: r.u()? != 0,
+            time_steps: r.u()? as usize,
+            force_error: r.f()?,
+            energy_error: r.f()?,
+            newton_iterations: r.u()? as usize,
+            cuts: r.u()? as usize,
+            residuals: {
+                let mut v = vec![0.0; r.any_len()?];
+                for x in v.iter_mut() {
+                    *x = r.f()?;
+                }
+                v
+            },
+            footing_settlement: load_option(r)?,
+            loaded_width: load_option(r)?,
+            heave: r.f()?,
+        })
+    }
+}
+
+impl Resume {
+    fn save(records: &[StepRecord], state: LoopState, w: &mut Words) {
+        w.u(records.len() as u64);
+        records.iter().for_each(|r| r.save(w));
+        let (units, step, k, initial, collapsed, last_slope) = state;
+        w.f(units);
+        w.f(step);
+        w.u(k as u64);
+        save_option(initial, w);
+        w.u(collapsed as u64);
+        save_option(last_slope, w);
+    }
+
+    /// The loading's state, after the solver's and the driver's.
+    pub fn load(r: &mut Reader) -> Result<Self, CheckpointError> {
+        let n = r.any_len()?;
+        if n == 0 {
+            return Err(CheckpointError::Damaged("no load steps"));
+        }
+        let records = (0..n)
+            .map(|_| StepRecord::load(r))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Resume {
+            records,
+            units: r.f()?,
+            step: r.f()?,
+            k: r.u()? as usize,
+            initial: load_option(r)?,
+            collapsed: r.u()? != 0,
+            last_slope: load_option(r)?,
+        })
+    }
 }
 
 /// The solver and the driver back at the step's start.
