@@ -29,7 +29,8 @@ pub struct Layout {
     /// Per mesh cell, its index in `cells` (its slot), or NONE.
     pub slot: Vec<u32>,
     /// Row k: the particles of `cells[k]`, by seed index, so that the sums
-    /// at a node come in the same order wherever the particles are in memory.
+    /// at a node come in the same order wherever the particles are in memory
+    /// (every particle in one row).
     pub particles: Csr,
     /// Block b is slots `blocks[b]..blocks[b + 1]`.
     pub blocks: Vec<u32>,
@@ -46,9 +47,15 @@ pub struct Layout {
     /// rebuild (added ascending).
     pub added: Vec<u32>,
     pub removed: Vec<u32>,
-    /// The blocks and cells before the last rebuild (scratch).
+    /// The blocks, cells and rows before the last rebuild, and per old
+    /// row the particles that stayed and came; the particles that left
+    /// their rows (scratch).
     old_blocks: Vec<u32>,
     old_cells: Vec<u32>,
+    old_rows: Csr,
+    kept: Vec<u32>,
+    incoming: Vec<u32>,
+    moved: Vec<u32>,
 }
 
 /// A slot's mark, while a rebuild runs, for a cell just found holding
@@ -83,8 +90,13 @@ impl Layout {
         self.added.reserve(n);
         self.removed.reserve(n);
         self.fill.reserve(n);
-        self.particles.offsets.reserve(n + 1);
-        self.particles.items.reserve(n_particles);
+        self.kept.reserve(n);
+        self.incoming.reserve(n);
+        self.moved.reserve(n_particles);
+        for rows in [&mut self.particles, &mut self.old_rows] {
+            rows.offsets.reserve(n + 1);
+            rows.items.reserve(n_particles);
+        }
         // every block but the last holds BLOCK particles or more
         let blocks = n.min(n_particles / BLOCK + 1);
         self.blocks.reserve(blocks + 1);
@@ -95,30 +107,32 @@ impl Layout {
     }
 
     /// The layout for particles now in `cells`, with seed indices `ids`,
-    /// from the one before: the cells that filled and emptied are merged
-    /// into the active list, the rows are redone, and the blocks coloured
-    /// again only if their cuts moved. The result is a function of `cells`
-    /// and `ids` alone, never of the history. Returns whether the active
-    /// cells changed ([`Layout::added`] and [`Layout::removed`] say how).
+    /// from the one before, in two passes over the rows: the particles that
+    /// left each row are taken out, then each row is written again with
+    /// those that came in merged, by seed index; the cells that filled and
+    /// emptied are merged into the active list, and the blocks coloured
+    /// again only if the cells or the cuts changed. The result is a
+    /// function of `cells` and `ids` alone, never of the history. Returns
+    /// whether the active cells changed ([`Layout::added`] and
+    /// [`Layout::removed`] say how).
     pub fn rebuild(&mut self, mesh: &Mesh, cells: &[u32], ids: &[u32]) -> bool {
-        // each active cell's particles, and the cells newly holding some
-        let counts = &mut self.fill;
-        counts.clear();
-        counts.resize(self.cells.len(), 0);
+        self.take_out_movers(cells);
+        // where they went: cells newly active, and rows that gain some
         self.added.clear();
-        for &c in cells {
-            match self.slot[c as usize] {
+        for &i in &self.moved {
+            let c = cells[i as usize] as usize;
+            match self.slot[c] {
                 NONE => {
-                    self.slot[c as usize] = ADDED;
-                    self.added.push(c);
+                    self.slot[c] = ADDED;
+                    self.added.push(c as u32);
                 }
                 ADDED => {}
-                s => counts[s as usize] += 1,
+                s => self.incoming[s as usize] += 1,
             }
         }
         self.removed.clear();
-        for (k, &n) in counts.iter().enumerate() {
-            if n == 0 {
+        for k in 0..self.cells.len() {
+            if self.kept[k] == 0 && self.incoming[k] == 0 {
                 self.removed.push(self.cells[k]);
             }
         }
@@ -129,14 +143,94 @@ impl Layout {
             }
             self.added.sort_unstable();
             self.merge_cells();
+        } else {
+            self.old_cells.clone_from(&self.cells);
         }
-        self.fill_rows(cells, ids);
+        let key = |i: u32| ((cells[i as usize] as u64) << 32) | ids[i as usize] as u64;
+        self.moved.sort_unstable_by_key(|&i| key(i));
+        self.write_rows(cells, ids);
         std::mem::swap(&mut self.blocks, &mut self.old_blocks);
         self.cut_blocks();
         if changed || self.blocks != self.old_blocks {
             self.colour_blocks(mesh);
         }
         changed
+    }
+
+    /// The first pass: per row, how many of its particles are still in its
+    /// cell; the others in `moved` (every particle, for a first layout).
+    fn take_out_movers(&mut self, cells: &[u32]) {
+        let rows = &self.particles;
+        self.moved.clear();
+        self.kept.clear();
+        self.kept.resize(self.cells.len(), 0);
+        self.incoming.clear();
+        self.incoming.resize(self.cells.len(), 0);
+        if rows.items.len() != cells.len() {
+            self.moved.extend(0..cells.len() as u32);
+            return;
+        }
+        for (k, &c) in self.cells.iter().enumerate() {
+            let mut n = 0;
+            for &i in rows.row(k) {
+                if cells[i as usize] == c {
+                    n += 1;
+                } else {
+                    self.moved.push(i);
+                }
+            }
+            self.kept[k] = n;
+        }
+    }
+
+    /// The second pass: each active cell's row, its particles that stayed
+    /// (from the old rows, `old_cells`' order) merged with those that came
+    /// (`moved`, by cell then seed index), by seed index.
+    fn write_rows(&mut self, cells: &[u32], ids: &[u32]) {
+        std::mem::swap(&mut self.particles, &mut self.old_rows);
+        let (old, new) = (&self.old_rows, &mut self.particles);
+        new.offsets.clear();
+        new.offsets.push(0);
+        new.items.clear();
+        let had_rows = old.items.len() == cells.len();
+        let (mut k, mut m) = (0, 0);
+        for &c in &self.cells {
+            while k < self.old_cells.len() && self.old_cells[k] < c {
+                k += 1;
+            }
+            let from = m;
+            while m < self.moved.len() && cells[self.moved[m] as usize] == c {
+                m += 1;
+            }
+            let came = &self.moved[from..m];
+            let row: &[u32] = if had_rows && k < self.old_cells.len() && self.old_cells[k] == c {
+                old.row(k)
+            } else {
+                &[]
+            };
+            if came.is_empty() && (row.is_empty() || self.kept[k] as usize == row.len()) {
+                // the usual row: none left, none came
+                new.items.extend_from_slice(row);
+            } else {
+                let mut stayed = row
+                    .iter()
+                    .copied()
+                    .filter(|&i| cells[i as usize] == c)
+                    .peekable();
+                let mut came = came.iter().copied().peekable();
+                loop {
+                    let next = match (stayed.peek(), came.peek()) {
+                        (Some(&a), Some(&b)) if ids[a as usize] < ids[b as usize] => stayed.next(),
+                        (Some(_), Some(_)) => came.next(),
+                        (Some(_), None) => stayed.next(),
+                        (None, Some(_)) => came.next(),
+                        (None, None) => break,
+                    };
+                    new.items.extend(next);
+                }
+            }
+            new.offsets.push(new.items.len() as u32);
+        }
     }
 
     /// The active cells: those kept (their slot still set) merged with
@@ -152,39 +246,6 @@ impl Layout {
         std::mem::swap(&mut self.cells, &mut self.old_cells);
         for (k, &c) in self.cells.iter().enumerate() {
             self.slot[c as usize] = k as u32;
-        }
-    }
-
-    /// The particles of each active cell (a counting sort), each row then
-    /// put in seed order (an insertion sort: rows are short and nearly so).
-    fn fill_rows(&mut self, cells: &[u32], ids: &[u32]) {
-        let rows = &mut self.particles;
-        rows.offsets.clear();
-        rows.offsets.resize(self.cells.len() + 1, 0);
-        for &c in cells {
-            rows.offsets[self.slot[c as usize] as usize + 1] += 1;
-        }
-        for k in 0..self.cells.len() {
-            rows.offsets[k + 1] += rows.offsets[k];
-        }
-        self.fill.clear();
-        self.fill
-            .extend_from_slice(&rows.offsets[..self.cells.len()]);
-        rows.items.resize(cells.len(), 0);
-        for (i, &c) in cells.iter().enumerate() {
-            let s = self.slot[c as usize] as usize;
-            rows.items[self.fill[s] as usize] = i as u32;
-            self.fill[s] += 1;
-        }
-        for k in 0..self.cells.len() {
-            let row = &mut rows.items[rows.offsets[k] as usize..rows.offsets[k + 1] as usize];
-            for a in 1..row.len() {
-                let mut b = a;
-                while b > 0 && ids[row[b - 1] as usize] > ids[row[b] as usize] {
-                    row.swap(b - 1, b);
-                    b -= 1;
-                }
-            }
         }
     }
 
