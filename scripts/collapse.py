@@ -12,7 +12,7 @@ meshes/collapse.geo, the domain sized for its run-out.
     python3 scripts/collapse.py --only 2 --h 0.01 --no-study   # one column on the coarse mesh (CI)
     python3 scripts/collapse.py --only 2 --h 0.01 --no-study --band 3.0:3.7   # exit 1 if the run-out ratio is outside
     python3 scripts/collapse.py --bui            # Bui et al.'s aluminium rods (a = 0.5, phi = 19.8 deg)
-    python3 scripts/collapse.py --throughput     # a = 2 on 0.0025 m cells, 2 threads, 3 runs one at a time
+    python3 scripts/collapse.py --throughput     # a = 2 on 0.0025 m cells (h/2), 2 threads, 3 runs one at a time
 
 Prints a table and writes results/collapse/{collapse.csv,collapse.md,
 runout.png,profiles.png}. Lube's fits of the run-out, (d - d0)/d0:
@@ -206,7 +206,7 @@ def main():
     ap.add_argument("--out", help="where the runs and tables go [results/collapse]")
     ap.add_argument("--band", help="lo:hi of the first run's (d - d0)/d0: exit 1 outside")
     ap.add_argument("--throughput", action="store_true",
-                    help="the particle-steps/s of the a = 2 collapse against its first 100 steps")
+                    help="the particle-steps/s of the a = 2 collapse (on the study's fine mesh, h/2) against its first 100 steps")
     ap.add_argument("--repeats", type=int, default=3, help="runs for --throughput (the best of each is taken)")
     a = ap.parse_args()
     global OUT
@@ -215,7 +215,7 @@ def main():
     common.build()
     os.makedirs(OUT, exist_ok=True)
     if a.throughput:
-        throughput(0.0025 if a.h == 0.005 else a.h, a.repeats)
+        throughput(a.h / 2, a.repeats)
         return
     ratios = a.only if a.only else [0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0]
     specs = []  # (name, a, h, ppc, variant, sets, reach)

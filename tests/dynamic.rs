@@ -212,18 +212,7 @@ fn a_collapse_gives_the_same_bits_on_one_and_two_threads() {
 /// `mpm run` on the collapse case with `sets`, into `out` (resumed from
 /// its checkpoint with `resume`).
 fn mpm(sets: &[String], out: &Path, resume: bool) -> std::process::Output {
-    let case = root().join("cases/collapse.toml");
-    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_mpm"));
-    cmd.arg("run").arg("-q");
-    if resume {
-        cmd.arg("--resume").arg(out);
-    } else {
-        cmd.arg(&case).arg("--out").arg(out);
-    }
-    for s in sets {
-        cmd.arg("--set").arg(s);
-    }
-    cmd.output().unwrap()
+    common::mpm(&root().join("cases/collapse.toml"), sets, out, resume)
 }
 
 #[test]

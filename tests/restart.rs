@@ -11,24 +11,19 @@ use std::path::Path;
 /// frame (and a checkpoint) every 5 steps; into `out`, or resumed there.
 fn mpm(sets: &[String], out: &Path, resume: bool) -> std::process::Output {
     let case = root().join("cases/footing-fig6-quad-1.0.toml");
-    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_mpm"));
-    cmd.arg("run").arg("-q");
-    if resume {
-        cmd.arg("--resume").arg(out);
-    } else {
-        cmd.arg(&case).arg("--out").arg(out);
-        for s in [
-            "load.increment=20e3",
-            "output.every=5",
-            "solver.mode=\"large\"",
-        ] {
-            cmd.arg("--set").arg(s);
-        }
+    let mut all: Vec<String> = Vec::new();
+    if !resume {
+        all.extend(
+            [
+                "load.increment=20e3",
+                "output.every=5",
+                "solver.mode=\"large\"",
+            ]
+            .map(String::from),
+        );
     }
-    for s in sets {
-        cmd.arg("--set").arg(s);
-    }
-    let o = cmd.output().unwrap();
+    all.extend_from_slice(sets);
+    let o = common::mpm(&case, &all, out, resume);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     o
 }
@@ -98,12 +93,7 @@ fn a_resumed_loading_gives_the_bits_of_one_that_never_stopped() {
 fn a_loading_resumes_only_the_case_it_checkpointed() {
     let out = common::out_dir("restart-refused");
     mpm(&["load.max=100e3".into()], &out, false);
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_mpm"))
-        .args(["run", "-q", "--resume"])
-        .arg(&out)
-        .args(["--set", "materials.0.cohesion=90e3"])
-        .output()
-        .unwrap();
+    let o = common::mpm(&out, &["materials.0.cohesion=90e3".into()], &out, true);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
@@ -124,11 +114,7 @@ fn a_strength_reduction_is_not_resumed_but_said_why() {
             &format!("{}/", root().join("meshes").display()),
         );
     std::fs::write(out.join("case.toml"), text).unwrap();
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_mpm"))
-        .args(["run", "-q", "--resume"])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = common::mpm(&out, &[], &out, true);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(

@@ -176,3 +176,19 @@ initial_stress = "k0"
         mesh.display()
     )
 }
+
+/// `mpm run -q` of `case` into `out` with `sets`, or resumed from `out`'s
+/// checkpoint (the case then being the folder's own, `sets` on top).
+pub fn mpm(case: &Path, sets: &[String], out: &Path, resume: bool) -> std::process::Output {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_mpm"));
+    cmd.arg("run").arg("-q");
+    if resume {
+        cmd.arg("--resume").arg(out);
+    } else {
+        cmd.arg(case).arg("--out").arg(out);
+    }
+    for s in sets {
+        cmd.arg("--set").arg(s);
+    }
+    cmd.output().unwrap()
+}
