@@ -52,8 +52,9 @@ enum Command {
         /// Print the case as it would run, defaults filled in, and stop.
         #[arg(long)]
         print_case: bool,
-        /// Go on with the dynamic run in DIR from its last checkpoint (its
-        /// case.toml; --set analysis.end_time=... runs on past its end).
+        /// Go on with the run in DIR from its last checkpoint (its
+        /// case.toml; --set analysis.end_time=... or load.max=... runs on
+        /// past its end).
         #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "out"])]
         resume: Option<PathBuf>,
     },
