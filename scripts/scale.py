@@ -43,6 +43,8 @@ def main():
     ap.add_argument("--out", default=os.path.join(common.ROOT, "results", "scale"))
     ap.add_argument("--check", action="store_true", help="fail unless q_u is within 0.2%% of the tight answer")
     ap.add_argument("--tight", action="store_true", help="run the tight answer too, on every mesh")
+    ap.add_argument("--set", action="append", default=[], help="more case overrides, key=value "
+                    "(e.g. solver.evs=false, solver.mean_dilatation=true); the tight runs take them too")
     a = ap.parse_args()
     out = os.path.abspath(a.out)
     os.makedirs(os.path.join(out, "meshes"), exist_ok=True)
@@ -50,7 +52,7 @@ def main():
     rows, bad = [], []
     for m in a.meshes:
         path = make_meshes.make("quad", float(m), os.path.join(out, "meshes"))
-        r = common.run(f"quad-{m}", out, None, SETS + [f"mesh.file={os.path.abspath(path)}"], threads=2)
+        r = common.run(f"quad-{m}", out, None, SETS + a.set + [f"mesh.file={os.path.abspath(path)}"], threads=2)
         q = common.answer(r)
         lin = r.get("linear_solver") or {}
         ph = r.get("phase_seconds") or {}
@@ -62,7 +64,7 @@ def main():
         tight = TIGHT.get(m)
         if a.tight:
             t = common.run(f"quad-{m}-tight", out, None,
-                           SETS + TIGHT_SETS + [f"mesh.file={os.path.abspath(path)}"], threads=2)
+                           SETS + TIGHT_SETS + a.set + [f"mesh.file={os.path.abspath(path)}"], threads=2)
             tight = common.answer(t)
             print(f"{m} m quads, tight: q_u/c {tight} in {t['wall']:.1f} s, {t.get('newton_iterations')} iterations",
                   flush=True)

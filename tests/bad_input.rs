@@ -537,6 +537,16 @@ fn bad_mohr_coulomb_keys() {
     );
     let path = case(good, "evs = true\nmean_dilatation = true");
     refused(&["run", &path], &["mean_dilatation = true with evs = true"]);
+    // on triangles the cell's mean strain is the strain: refused, not locked
+    let path = case(good, "evs = false\nmean_dilatation = true");
+    let tri = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("cells = \"quad\"", "cells = \"tri\"");
+    let path = write(&dir, "mc-tri.toml", tri.as_bytes());
+    refused(
+        &["run", &path],
+        &["solver.mean_dilatation", "changes nothing"],
+    );
 }
 
 /// `[surcharge]`: a bad pressure, a missing group, and a footing that

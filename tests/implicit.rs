@@ -187,6 +187,39 @@ fn gmsh_triangles_collapse_at_the_explicit_load() {
     assert!((5.44..5.49).contains(&e), "explicit q_u/c {e}");
 }
 
+/// Mean dilatation (the cell's own mean volumetric strain) and EVS (the
+/// strain smoothed over the cell's ring) are two treatments of locking; on
+/// quads under Tresca they must read one collapse. Measured on the 0.2 m
+/// Gmsh quads, weightless, small strain, bisected to 1e-4: 5.2051 both
+/// (results/refine-small-md, docs/solver.md). A mean missing from the
+/// virtual strain, or from the strain, locks: q_u climbs past 6.
+#[test]
+fn mean_dilatation_reads_the_collapse_evs_reads_on_quads() {
+    let mesh = common::root().join("meshes/footing-quad-0.2.msh");
+    let q = |sets: &[&str]| {
+        let mut all: Vec<String> = vec![
+            format!("mesh.file={:?}", mesh.to_str().unwrap()),
+            "solver.mode=small".into(),
+            "gravity.enabled=false".into(),
+            "load.increment=20e3".into(),
+            "ultimate.bracket=1e-4".into(),
+            "output.particles=false".into(),
+            "output.grid=false".into(),
+        ];
+        all.extend(sets.iter().map(|s| s.to_string()));
+        let case = Case::default_case(&all).unwrap();
+        let (s, _) = run_case(&case, &format!("locking-{}", sets.join("-")));
+        s.qu_over_c.expect("a collapse")
+    };
+    let evs = q(&["solver.evs=true"]);
+    let md = q(&["solver.evs=false", "solver.mean_dilatation=true"]);
+    assert!(
+        (md / evs - 1.0).abs() < 2e-4,
+        "mean dilatation {md} against EVS {evs}"
+    );
+    assert!((5.19..5.22).contains(&md), "q_u/c {md}");
+}
+
 /// Mohr–Coulomb soil (phi = 30, associated, mean dilatation) under a rough
 /// footing pushed down past the start of its collapse: the plastic steps
 /// converge at an observed order above 1.6 (Newton with the consistent,

@@ -152,6 +152,15 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             density[c as usize] = m.density;
         }
     }
+    // a triangle's strain is constant over it: its mean is itself
+    if case.solver.mean_dilatation
+        && (0..mesh.n_cells()).any(|c| material[c] != u16::MAX && mesh.kinds[c] == CellKind::Tri3)
+    {
+        return Err(bad(
+            "solver.mean_dilatation",
+            "mean_dilatation = true on 3-node triangles changes nothing (their strain is constant over the cell) and they lock; use solver.evs = true, or quads".into(),
+        ));
+    }
     let mut fixities = Vec::new();
     for (i, f) in case.fixities.iter().enumerate() {
         let nodes = mesh.group_nodes(&f.group).ok_or_else(|| {
@@ -647,8 +656,11 @@ pub fn warnings(case: &Case, mesh: &Mesh, materials: &[AnyModel]) -> Vec<String>
                 .into(),
         );
     }
-    if !case.solver.evs && materials.iter().any(|m| m.elastic().nu > 0.45) {
-        w.push("nu > 0.45 without enhanced volumetric strain: low-order cells lock (too stiff); set solver.evs = true".into());
+    if !case.solver.evs
+        && !case.solver.mean_dilatation
+        && materials.iter().any(|m| m.elastic().nu > 0.45)
+    {
+        w.push("nu > 0.45 without enhanced volumetric strain or mean dilatation: low-order cells lock (too stiff); set solver.evs = true (or solver.mean_dilatation = true on quads)".into());
     }
     if case.solver.mode == Mode::Large && case.load.is_some() {
         let top = mesh.bounding_box()[3];
