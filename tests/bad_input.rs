@@ -695,3 +695,30 @@ fn bad_strength_reductions() {
         &["solver.scheme", "under Newton stalls before the soil fails"],
     );
 }
+
+/// `load.arc_length`: refused, naming the key, where the arc cannot run.
+#[test]
+fn bad_arc_length_cases() {
+    let dir = tmp().join("arc-length");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = "[mesh.block]\nwidth = 4.0\nheight = 2.0\nh = 0.5\ncells = \"quad\"\nfooting = 1.0\nair = 0.0\n\
+                [[materials]]\ngroup = \"soil\"\nmodel = \"tresca\"\nE = 1e7\nnu = 0.3\ndensity = 2000.0\ncohesion = 1e4\n\
+                [[fixities]]\ngroup = \"bottom\"\nx = true\ny = true\n\
+                [load]\ngroup = \"footing\"\nincrement = 1e3\nmax = 1e5\narc_length = true\n";
+    let path = write(&dir, "arc.toml", text.as_bytes());
+    refused(
+        &["run", &path],
+        &["load.arc_length", "needs stop.max_settlement"],
+    );
+    refused(
+        &[
+            "run",
+            &path,
+            "--set",
+            "stop.max_settlement=0.1",
+            "--set",
+            "solver.scheme=explicit",
+        ],
+        &["load.arc_length", "needs solver.scheme = \"implicit\""],
+    );
+}

@@ -502,6 +502,7 @@ fn a_deformable_body_reports_its_displacement() {
         on: mpm::solver::LoadOn::Nodes,
         increment: 50e3,
         max: 50e3,
+        arc_length: false,
     });
     let file = std::path::Path::new("deformable.toml");
     let (summary, out) = common::run_quietly(&case, file, "deformable-footing");

@@ -345,6 +345,11 @@ pub struct LoadOptions {
     pub increment: f64,
     /// Largest pressure, Pa.
     pub max: f64,
+    /// After the first step, steps of a set distance along the curve, the
+    /// pressure solved for (implicit scheme): follows a curve past its
+    /// peak. Needs `stop.max_settlement`.
+    #[serde(default)]
+    pub arc_length: bool,
 }
 
 /// `[surcharge]`: a pressure on the edges of `group`, constant through
@@ -497,6 +502,7 @@ impl Case {
         crate::solver::limit::Reading {
             tangent_factor: self.ultimate.tangent_factor,
             large_deformation: self.solver.mode == Mode::Large,
+            arc_length: self.load.as_ref().is_some_and(|l| l.arc_length),
         }
     }
 }

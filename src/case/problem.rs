@@ -364,6 +364,7 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             },
             increment: steps.0,
             max_pressure: steps.1,
+            arc_length: case.load.as_ref().is_some_and(|l| l.arc_length),
             max_settlement: case.stop.max_settlement,
             tight_reference: case.ultimate.tight_reference,
             cutting: Some(Cutting {

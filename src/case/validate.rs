@@ -340,6 +340,28 @@ impl Case {
             if l.max / l.increment > 1e6 {
                 return bad(&key("load", "max"), "more than a million load steps".into());
             }
+            if l.arc_length {
+                let why = if self.solver.scheme != super::Scheme::Implicit {
+                    Some(
+                        "arc_length = true needs solver.scheme = \"implicit\": the pressure is solved for with Newton's displacements",
+                    )
+                } else if !self.bodies.is_empty() {
+                    Some(
+                        "arc_length = true with [[bodies]]: the arc follows a surface pressure only",
+                    )
+                } else if self.analysis.kind != super::AnalysisKind::QuasiStatic {
+                    Some("arc_length = true is for load steps (analysis.type = \"quasi_static\")")
+                } else if self.stop.max_settlement.is_none() {
+                    Some(
+                        "arc_length = true needs stop.max_settlement: on a plateau the pressure never reaches load.max",
+                    )
+                } else {
+                    None
+                };
+                if let Some(why) = why {
+                    return bad(&key("load", "arc_length"), why.into());
+                }
+            }
         }
         if let Some(d) = &self.displacement {
             if self.load.is_some() {

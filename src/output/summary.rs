@@ -78,7 +78,8 @@ pub struct Summary {
     pub warnings: Vec<String>,
     /// q_u (tangent) is where ds/dq passes this many times the first slope.
     pub tangent_factor: f64,
-    /// "load" (pressure steps) or "displacement" (settlement steps).
+    /// "load" (pressure steps), "displacement" (settlement steps) or
+    /// "arc-length" (steps along the curve, the pressure solved for).
     pub control: String,
     /// Each body's force and displacement at the end.
     #[serde(skip_serializing_if = "Vec::is_empty")]

@@ -328,6 +328,13 @@ impl Job<'_> {
                 )
                 .into());
             }
+            if loading.arc_length {
+                return Err(InputError::new(
+                    case_file,
+                    "--resume: an arc-length run (load.arc_length) keeps no checkpoint; run the case again",
+                )
+                .into());
+            }
             if let Some(b) = case.bodies.iter().position(|b| b.moving_mesh) {
                 return Err(InputError::new(
                     case_file,
@@ -533,6 +540,8 @@ impl Job<'_> {
             wall: thrust,
             control: if case.displacement.is_some() {
                 "displacement"
+            } else if loading.arc_length {
+                "arc-length"
             } else {
                 "load"
             }

@@ -222,6 +222,25 @@ impl<M: Material, const NODES: usize> Solver<M, NODES> {
         sum2.sqrt()
     }
 
+    /// The nodal force of a unit pressure, on the active nodes.
+    pub(super) fn unit_load(&self, out: &mut [[f64; 2]]) {
+        out.fill([0.0; 2]);
+        let l = &self.loads;
+        for lp in &l.points {
+            for a in 0..NODES {
+                let u = &mut out[lp.nodes[a] as usize];
+                u[0] += lp.n[a] * lp.force[0];
+                u[1] += lp.n[a] * lp.force[1];
+            }
+        }
+        for &n in &l.loaded_nodes {
+            if self.grid.is_active[n as usize] {
+                out[n as usize][0] += l.nodal[n as usize][0];
+                out[n as usize][1] += l.nodal[n as usize][1];
+            }
+        }
+    }
+
     /// Traction on the particles nearest each loaded edge, or consistent
     /// forces on its nodes; both per unit pressure, into the soil.
     pub(super) fn setup_load(&mut self, load: &SurfaceLoad) -> Result<(), SetupError> {

@@ -25,6 +25,10 @@ pub enum Stage {
     },
     /// The prescribed nodes pushed down from settlement `from` to `to`, m.
     Settlement { from: f64, to: f64, reference: bool },
+    /// The pressure from `from`, Pa, by what takes the free displacements
+    /// a distance `length`, m, along the curve (arc-length, Newton only):
+    /// the level reached is [`Equilibrium::level`].
+    Arc { from: f64, length: f64 },
 }
 
 /// The tolerance of the reference step: its slope measures the others'.
@@ -47,6 +51,10 @@ pub struct Equilibrium {
     pub iterations: usize,
     pub force_error: f64,
     pub energy_error: f64,
+    /// An arc-length stage: the pressure it reached, Pa.
+    pub level: Option<f64>,
+    /// The norm of the free displacements' increment, m (Newton).
+    pub travel: f64,
 }
 
 /// Equilibrates a stage.
@@ -163,6 +171,11 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
         stage: Stage,
         stop: &dyn Fn() -> bool,
     ) -> Result<Equilibrium, SolveError> {
+        if matches!(stage, Stage::Arc { .. }) {
+            // refused by the case's validation: arc-length is Newton's
+            debug_assert!(false, "arc-length under dynamic relaxation");
+            return Ok(Equilibrium::default());
+        }
         let e = &mut self.explicit;
         let tight = matches!(
             stage,
@@ -209,6 +222,7 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for DynamicRelaxation {
                 self.reaction_per_settlement * (to - from).abs()
             }
             Stage::Gravity => f64::NAN,
+            Stage::Arc { .. } => unreachable!("returned above"),
         };
         let settling = matches!(stage, Stage::Settlement { .. });
         let runaway = match stage {

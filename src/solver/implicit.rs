@@ -31,6 +31,8 @@ use crate::mesh::{Csr, NONE};
 use rayon::prelude::*;
 use std::time::Instant;
 
+mod arc;
+
 /// Newton's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NewtonSettings {
@@ -112,6 +114,8 @@ pub struct Newton<M: Material> {
     singular: bool,
     /// Stages converged so far.
     stages: usize,
+    /// Arc-length stages' vectors.
+    arc: arc::Scratch,
 }
 
 impl<M: Material> Newton<M> {
@@ -145,6 +149,7 @@ impl<M: Material> Newton<M> {
             timing: Some(NewtonTimes::default()),
             singular: false,
             stages: 0,
+            arc: arc::Scratch::default(),
         }
     }
 
@@ -706,28 +711,43 @@ impl<M: Material> Newton<M> {
     }
 }
 
-impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
-    fn equilibrate(
+/// How a stage's iterations ended.
+struct Iterated {
+    converged: bool,
+    iterations: usize,
+    /// |R| at the end, and the force it is measured against.
+    r: f64,
+    reference: f64,
+    /// The stage's size (settlement?, level change), for the next start.
+    size: Option<(bool, f64)>,
+    /// An arc-length stage's pressure.
+    level: Option<f64>,
+}
+
+impl<M: Material> Newton<M> {
+    /// A load, settlement or gravity stage: Newton from the predicted start.
+    fn iterate_stage<const NODES: usize>(
         &mut self,
         s: &mut Solver<M, NODES>,
         stage: Stage,
         stop: &dyn Fn() -> bool,
-    ) -> Result<Equilibrium, SolveError> {
-        let mut clock = self.timing.is_some().then(Instant::now);
+        clock: &mut Option<Instant>,
+    ) -> Iterated {
         let settlement = match stage {
             Stage::Settlement { from, to, .. } => to - from,
             _ => 0.0,
         };
         self.begin(s, settlement);
-        self.lap(&mut clock, |t| &mut t.other);
+        self.lap(clock, |t| &mut t.other);
         let mut r = self.evaluate(s);
-        self.lap(&mut clock, |t| &mut t.stress);
+        self.lap(clock, |t| &mut t.stress);
         // the force of what the stage changed
         let reference = match stage {
             Stage::Load { from, to, .. } => (to - from).abs() * s.load_per_pressure(),
             Stage::Gravity => external_norm(s),
             // the out-of-balance force of the prescribed nodes' push
             Stage::Settlement { .. } => r,
+            Stage::Arc { .. } => unreachable!("arc-length stages iterate in arc.rs"),
         };
         let reference = if reference > 0.0 {
             reference
@@ -737,14 +757,13 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
         let size = match stage {
             Stage::Load { from, to, .. } => Some((false, to - from)),
             Stage::Settlement { from, to, .. } => Some((true, to - from)),
-            Stage::Gravity => None,
+            Stage::Gravity | Stage::Arc { .. } => None,
         };
         if r > self.settings.tolerance * reference {
             r = self.predict(s, size, r);
         }
         self.residuals.clear();
         self.residuals.push(r / reference);
-        self.singular = false;
         let mut it = 0;
         let converged = loop {
             if r <= self.settings.tolerance * reference {
@@ -754,11 +773,42 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
                 break false;
             }
             it += 1;
-            match self.iterate(s, r, &mut clock) {
+            match self.iterate(s, r, clock) {
                 Some(next) if next.is_finite() => r = next,
                 _ => break false,
             }
             self.residuals.push(r / reference);
+        };
+        Iterated {
+            converged,
+            iterations: it,
+            r,
+            reference,
+            size,
+            level: None,
+        }
+    }
+}
+
+impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
+    fn equilibrate(
+        &mut self,
+        s: &mut Solver<M, NODES>,
+        stage: Stage,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<Equilibrium, SolveError> {
+        let mut clock = self.timing.is_some().then(Instant::now);
+        self.singular = false;
+        let Iterated {
+            converged,
+            iterations: it,
+            r,
+            reference,
+            size,
+            level,
+        } = match stage {
+            Stage::Arc { from, length } => self.arc(s, from, length, stop, &mut clock),
+            _ => self.iterate_stage(s, stage, stop, &mut clock),
         };
         // In large deformation a step that moves the grid by more than half
         // a cell is too large to follow the particles through: converged,
@@ -771,6 +821,8 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
             too_large,
             iterations: it,
             force_error: r / reference,
+            level,
+            travel: self.travel(s),
             ..Default::default()
         };
         if converged {
@@ -791,6 +843,7 @@ impl<M: Material, const NODES: usize> Driver<M, NODES> for Newton<M> {
                     Stage::Gravity => "the self-weight",
                     Stage::Load { .. } => "the first load step",
                     Stage::Settlement { .. } => "the first settlement step",
+                    Stage::Arc { .. } => "the first arc-length step",
                 };
                 return Err(SolveError::Singular { stage });
             }

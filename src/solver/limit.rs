@@ -34,6 +34,8 @@ pub struct Reading {
     /// Particles move (large deformation): the curve may rise again after
     /// the collapse.
     pub large_deformation: bool,
+    /// The curve was followed by arc-length steps ([`super::arc_length`]).
+    pub arc_length: bool,
 }
 
 /// The benchmark's slope ratio for the tangent ultimate load.
@@ -44,6 +46,7 @@ impl Default for Reading {
         Reading {
             tangent_factor: TANGENT_FACTOR,
             large_deformation: true,
+            arc_length: false,
         }
     }
 }
@@ -67,6 +70,8 @@ pub enum Definition {
     /// Displacement control: the reaction's plateau, where its slope fell
     /// below 1 / `tangent_factor` of the first step's.
     Plateau,
+    /// Arc-length: the highest pressure on the curve, past its plateau.
+    Peak,
 }
 
 impl Definition {
@@ -76,6 +81,9 @@ impl Definition {
             Definition::RunAway => "the highest pressure in equilibrium before the curve turned",
             Definition::SettlementLimit => "the highest pressure before the settlement stop",
             Definition::Plateau => "the reaction's plateau",
+            Definition::Peak => {
+                "the highest pressure in equilibrium, the curve flat or falling past it"
+            }
         }
     }
 }
@@ -122,9 +130,37 @@ pub fn ultimate(
         .filter(|(_, r)| r.load_step > 0 && r.converged)
         .collect();
     match driven {
+        Driven::Pressure if reading.arc_length && !reading.large_deformation => {
+            arc(&steps, stop, reading)
+        }
         Driven::Pressure => load_control(&steps, stop, reading),
         Driven::Settlement => plateau(&steps, reading.tangent_factor),
     }
+}
+
+/// Arc-length in small strain: the highest pressure in equilibrium, once
+/// the curve has flattened as a plateau does under displacement control
+/// (a curve falling past a peak counts as flat), or where the arc found
+/// no equilibrium on. (In large deformation it is read where the curve
+/// turns, as under load control: the arc's steps near the turn are short
+/// in pressure, the bracket.)
+fn arc(steps: &[(usize, &StepRecord)], stop: Option<&StopReason>, reading: Reading) -> Ultimate {
+    let mut out = plateau(steps, reading.tangent_factor);
+    let ended = matches!(stop, Some(StopReason::NotConverged { .. }));
+    let top = steps
+        .iter()
+        .map(|(_, r)| r)
+        .max_by(|a, b| a.pressure.total_cmp(&b.pressure));
+    if let Some(top) = top.filter(|_| out.definition.is_some() || ended) {
+        out.definition = Some(if out.definition.is_some() {
+            Definition::Peak
+        } else {
+            Definition::NoEquilibrium
+        });
+        out.limit = Some(top.pressure);
+        out.limit_settlement = Some(top.settlement);
+    }
+    out
 }
 
 fn load_control(

@@ -31,6 +31,9 @@ pub struct Loading {
     pub increment: f64,
     /// The largest pressure or settlement.
     pub max_pressure: f64,
+    /// After the first load step, arc-length steps (Newton; pressure
+    /// only): [`super::arc_length`].
+    pub arc_length: bool,
     /// Stop once the monitored settlement passes this, m.
     pub max_settlement: Option<f64>,
     /// Solve the first load step tightly: its slope is the reference of
@@ -224,7 +227,7 @@ const GIVE_UP: f64 = 10.0;
 /// In large deformation, before the collapse, a step whose ds/dq is more
 /// than this many times the last step's is cut: the turn is found by steps
 /// that each at most double the slope.
-const BEND: f64 = 2.0;
+pub(super) const BEND: f64 = 2.0;
 
 /// The whole loading: self-weight, then pressure (or settlement) steps
 /// until the maximum, a step that finds no equilibrium at its smallest
@@ -264,6 +267,9 @@ pub fn run_from<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     obs: &mut dyn Observer,
     resume: Option<Resume>,
 ) -> std::io::Result<(Vec<StepRecord>, StopReason)> {
+    if l.arc_length {
+        return super::arc_length::run(s, driver, l, obs);
+    }
     let explicit = driver.time_step().is_some();
     let mut snap = Snapshot::default();
     let first = if l.gravity { 0 } else { 1 };
@@ -409,21 +415,15 @@ pub fn run_from<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         if k > 0 && l.driven == Driven::Pressure {
             last_slope = Some(slope);
         }
-        records.push(StepRecord {
-            load_step: k,
-            pressure,
-            settlement,
-            converged: r.converged,
-            time_steps: if explicit { spent } else { 0 },
-            force_error: r.force_error,
-            energy_error: r.energy_error,
-            newton_iterations: if explicit { 0 } else { spent },
+        records.push(StepRecord::of(
+            s,
+            driver,
+            k,
+            (pressure, settlement),
+            &r,
+            spent,
             cuts,
-            residuals: driver.residuals().to_vec(),
-            footing_settlement: s.footing_settlement(),
-            loaded_width: s.loaded_width(),
-            heave: s.heave(),
-        });
+        ));
         let (eps_p, c) = (|| s.plastic_strain(), || s.strengths());
         let control = obs.load_step(&s.view(driver.node_velocity(), &eps_p, &c), &records)?;
         if obs.interrupted() {
@@ -480,6 +480,35 @@ fn load_option(r: &mut Reader) -> Result<Option<f64>, CheckpointError> {
 }
 
 impl StepRecord {
+    /// Load step `k` at (pressure, settlement), ended as `r` after `spent`
+    /// time steps or iterations and `cuts` halvings.
+    pub(super) fn of<M: Material, const NODES: usize, D: Driver<M, NODES>>(
+        s: &Solver<M, NODES>,
+        driver: &D,
+        k: usize,
+        (pressure, settlement): (f64, f64),
+        r: &super::driver::Equilibrium,
+        spent: usize,
+        cuts: usize,
+    ) -> Self {
+        let explicit = driver.time_step().is_some();
+        StepRecord {
+            load_step: k,
+            pressure,
+            settlement,
+            converged: r.converged,
+            time_steps: if explicit { spent } else { 0 },
+            force_error: r.force_error,
+            energy_error: r.energy_error,
+            newton_iterations: if explicit { 0 } else { spent },
+            cuts,
+            residuals: driver.residuals().to_vec(),
+            footing_settlement: s.footing_settlement(),
+            loaded_width: s.loaded_width(),
+            heave: s.heave(),
+        }
+    }
+
     fn save(&self, w: &mut Words) {
         w.u(self.load_step as u64);
         w.f(self.pressure);
@@ -556,7 +585,7 @@ impl Resume {
 }
 
 /// The solver and the driver back at the step's start.
-fn back<M: Material, const NODES: usize, D: Driver<M, NODES>>(
+pub(super) fn back<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     s: &mut Solver<M, NODES>,
     driver: &mut D,
     snap: &Snapshot<M::State>,
@@ -565,7 +594,7 @@ fn back<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     driver.restore(s);
 }
 
-fn stop_on(e: SolveError) -> StopReason {
+pub(super) fn stop_on(e: SolveError) -> StopReason {
     StopReason::Error {
         message: e.to_string(),
     }

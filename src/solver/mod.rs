@@ -16,6 +16,7 @@
 //!   scatter blocks, cell search, particles kept in cell order,
 //!   deterministic parallel loops.
 
+pub mod arc_length;
 pub mod boundary;
 pub mod checkpoint;
 pub mod contact;
