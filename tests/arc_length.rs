@@ -97,7 +97,7 @@ fn the_arc_reads_the_limit_load_control_brackets() {
 /// Large deformation with self-weight: past the turn the pressure the soil
 /// carries peaks and falls. Load control stops at the peak (its highest
 /// equilibrium 530.5 kPa, none at 531: measured); the arc goes over it
-/// (measured peak 530.37 kPa at 19.6 mm, 505.7 kPa at 133 mm) and reads
+/// (measured peak 530.38 kPa at 20 mm, 505.9 kPa at 133 mm) and reads
 /// the turn within load control's bracket.
 #[test]
 fn the_arc_follows_the_curve_past_its_peak() {

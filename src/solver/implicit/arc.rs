@@ -12,8 +12,9 @@
 //! (Crisfield); in the first iteration, from du = 0, the one along the
 //! last stage's increment, x b . du_last > 0 (Feng, Peric & Owen 1996: it
 //! turns the pressure down past a limit point). A stage whose arc misses
-//! the curve (no real root) has not converged, and the loading shortens
-//! the arc.
+//! the curve (no real root), or meets it behind (F1 . du < 0: the load's
+//! displacement going back, the unloading branch), has not converged, and
+//! the loading shortens the arc.
 
 use super::{Iterated, Newton};
 use crate::material::Material;
@@ -43,6 +44,23 @@ impl<M: Material> Newton<M> {
             }
         }
         sum.sqrt()
+    }
+
+    /// F1 . du over the free displacements: how far the load's own
+    /// displacement (the settlement it works on) went.
+    fn load_travel<const NODES: usize>(&self, s: &Solver<M, NODES>) -> f64 {
+        let (g, eq) = (&s.grid, &self.pattern.eq);
+        let mut sum = 0.0;
+        for &n in &g.active {
+            let n = n as usize;
+            for d in 0..2 {
+                let e = eq[2 * n + d];
+                if e != NONE {
+                    sum += g.du[n][d] * self.arc.unit[e as usize];
+                }
+            }
+        }
+        sum
     }
 
     /// An arc of `length` from pressure `from`.
@@ -108,6 +126,10 @@ impl<M: Material> Newton<M> {
             }
             self.residuals.push(r / reference);
         };
+        // an arc that met the curve behind it, the load's displacement
+        // going back (the elastic unloading branch), turned back along it:
+        // not this stage's answer (a snap-back is not followed)
+        let converged = converged && self.load_travel(s) >= 0.0;
         Iterated {
             converged,
             iterations: it,
