@@ -7,9 +7,10 @@
 Per mesh, two problems:
 - small strain, weightless (the problem whose answer is pi + 2): load
   control bisected to 1e-4 of the load (its bracket), against arc-length
-  runs with first steps of 2, 5 and 20 kPa, a settlement stop of 0.1 and
-  0.2 m, and Newton to 1e-10: the arc's q_u is the highest pressure in
-  equilibrium once the curve is flat;
+  runs with first steps of 2 and 20 kPa read to 1e-3, 1e-4 and 1e-5
+  (ultimate.bracket: the arc stops once a doubling of the settlement adds
+  less to the pressure), and Newton to 1e-10: the arc's q_u is the
+  highest pressure in equilibrium once the curve is flat;
 - the default case (self-weight, large deformation): load control's turn
   and highest equilibrium after it, against the arc's turn and its peak
   (the arc goes over it; load control finds no equilibrium past it).
@@ -46,13 +47,17 @@ def main():
         mesh = os.path.abspath(make_meshes.make("quad", float(m), os.path.join(out, "meshes")))
         base = QUIET + [f"mesh.file={mesh}"]
         runs = [
-            ("small", "load control, 20 kPa, bisected to 1e-4", SMALL + ["load.increment=20e3", "ultimate.bracket=1e-4", "solver.min_step_fraction=1e-4"]),
-            ("small", "arc, first step 2 kPa, stop 0.2 m", SMALL + ARC + ["load.increment=2e3", "stop.max_settlement=0.2"]),
-            ("small", "arc, first step 5 kPa, stop 0.2 m", SMALL + ARC + ["load.increment=5e3", "stop.max_settlement=0.2"]),
-            ("small", "arc, first step 20 kPa, stop 0.2 m", SMALL + ARC + ["load.increment=20e3", "stop.max_settlement=0.2"]),
-            ("small", "arc, first step 20 kPa, stop 0.1 m", SMALL + ARC + ["load.increment=20e3", "stop.max_settlement=0.1"]),
-            ("small", "arc, 20 kPa, stop 0.2 m, Newton to 1e-10",
-             SMALL + ARC + ["load.increment=20e3", "stop.max_settlement=0.2", "solver.newton_tolerance=1e-10"]),
+            ("small", "load control, 20 kPa, bisected to 1e-4",
+             SMALL + ["load.increment=20e3", "ultimate.bracket=1e-4", "solver.min_step_fraction=1e-4"]),
+        ]
+        for b in ["1e-3", "1e-4", "1e-5"]:
+            for inc in ["2", "20"]:
+                runs.append(("small", f"arc, first step {inc} kPa, read to {b}",
+                             SMALL + ARC + [f"load.increment={inc}e3", f"ultimate.bracket={b}", "stop.max_settlement=1.0"]))
+        runs.append(("small", "arc, 20 kPa, read to 1e-4, Newton to 1e-10",
+                     SMALL + ARC + ["load.increment=20e3", "ultimate.bracket=1e-4", "stop.max_settlement=1.0",
+                                    "solver.newton_tolerance=1e-10"]))
+        runs += [
             ("large", "load control, 2 kPa", []),
             ("large", "arc, first step 2 kPa, stop 0.3 m", ARC + ["stop.max_settlement=0.3"]),
             ("large", "arc, first step 5 kPa, stop 0.3 m", ARC + ["load.increment=5e3", "stop.max_settlement=0.3"]),

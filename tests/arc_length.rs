@@ -5,6 +5,7 @@
 //! control finds no equilibrium.
 
 use mpm::case::Case;
+use mpm::solver::StopReason;
 use mpm::solver::limit::Definition;
 use std::path::Path;
 mod common;
@@ -33,7 +34,7 @@ fn run(sets: &[&str], name: &str) -> (mpm::output::summary::Summary, Vec<(f64, f
 }
 
 const SMALL: [&str; 2] = ["solver.mode=small", "gravity.enabled=false"];
-const ARC: [&str; 2] = ["load.arc_length=true", "stop.max_settlement=0.2"];
+const ARC: [&str; 2] = ["load.arc_length=true", "stop.max_settlement=1.0"];
 
 /// A linear response: the arc's pressure step is the first step's, the
 /// settlement proportional to the pressure (an arc solved wrong, or a root
@@ -61,37 +62,47 @@ fn an_elastic_arc_is_the_load_step() {
     }
 }
 
-/// Tresca soil in small strain: the arc's highest pressure lies in load
-/// control's bisected bracket (5.29922 to 5.29961 c on the default 0.5 m
-/// quads, measured), and a first step ten times larger moves it by under
-/// 1e-5 (measured 5.299432 either way; the settlement stop moves it by
-/// the curve's creep, 4e-4 from 0.016 to 0.2 m on 0.2 m quads).
+/// Tresca soil in small strain: the arc stops once a doubling of the
+/// settlement adds under `ultimate.bracket` to the pressure. Read to 1e-5
+/// it lies in load control's bracket bisected to 1e-4 (5.299375 to
+/// 5.299688 c on the default 0.5 m quads; the arc 5.299438, measured),
+/// whatever the first step (2 and 20 kPa: the same 7 digits); read to the
+/// default 1e-3 it is within 1e-3 below that (5.29826).
 #[test]
 fn the_arc_reads_the_limit_load_control_brackets() {
-    let (lc, _) = run(
-        &[&SMALL[..], &["ultimate.bracket=1e-4"]].concat(),
-        "arc-tresca-load",
-    );
+    let tight = ["ultimate.bracket=1e-4", "solver.min_step_fraction=1e-4"];
+    let (lc, _) = run(&[&SMALL[..], &tight[..]].concat(), "arc-tresca-load");
     let [Some(lo), Some(hi)] = lc.qu_bracket.expect("a bracket") else {
         panic!("no bracket: {:?}", lc.qu_bracket)
     };
-    let (a2, c2) = run(&[&SMALL[..], &ARC[..]].concat(), "arc-tresca-2");
-    let (a20, _) = run(
-        &[&SMALL[..], &ARC[..], &["load.increment=20e3"]].concat(),
+    let arc = |sets: &[&str], name: &str| {
+        let (a, _) = run(&[&SMALL[..], &ARC[..], sets].concat(), name);
+        assert_eq!(a.qu_definition, Some(Definition::Peak), "{name}");
+        assert!(
+            matches!(a.stop, StopReason::Settled { .. }),
+            "{name}: {:?}",
+            a.stop
+        );
+        a.qu_over_c.unwrap()
+    };
+    let q2 = arc(&["ultimate.bracket=1e-5"], "arc-tresca-2");
+    let q20 = arc(
+        &["ultimate.bracket=1e-5", "load.increment=20e3"],
         "arc-tresca-20",
     );
-    let (q2, q20) = (a2.qu_over_c.unwrap(), a20.qu_over_c.unwrap());
-    assert_eq!(a2.qu_definition, Some(Definition::Peak));
+    let rough = arc(&["load.increment=20e3"], "arc-tresca-rough");
     assert!(
         lo <= q2 && q2 <= hi,
         "arc {q2} outside load control's [{lo}, {hi}]"
     );
     assert!(
-        (q20 / q2 - 1.0).abs() < 1e-5,
+        (q20 / q2 - 1.0).abs() < 1e-6,
         "first step 20 kPa: {q20} against {q2}"
     );
-    // the curve's end is past its plateau: the settlement stop
-    assert!(c2.last().unwrap().1 > 0.2);
+    assert!(
+        rough <= q2 && rough >= q2 * (1.0 - 1e-3),
+        "read to 1e-3: {rough} against {q2}"
+    );
 }
 
 /// Large deformation with self-weight: past the turn the pressure the soil

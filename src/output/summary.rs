@@ -218,6 +218,10 @@ pub fn describe_stop(stop: &StopReason) -> String {
         StopReason::AtRest { time } => {
             format!("the material came to rest at t = {time:.4} s (analysis.at_rest)")
         }
+        StopReason::Settled { pressure } => format!(
+            "the arc's pressure settled at {} kPa: under ultimate.bracket more while the settlement doubled",
+            short(pressure / 1e3)
+        ),
         StopReason::Collapse { pressure } => format!(
             "the collapse at {} kPa was found (stop.steps_after_collapse)",
             short(pressure / 1e3)

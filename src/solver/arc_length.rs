@@ -16,9 +16,10 @@
 //!   it turns ([`super::limit`]), the first steep step, and one that bends
 //!   the curve more than load control allows, are cut as under load
 //!   control until no wider in pressure than the bracket asked for.
-//! - The run ends at `max_pressure`, at the settlement stop (which the
-//!   case must give: on a plateau the pressure never reaches the maximum),
-//!   or when the observer has read the ultimate load.
+//! - The run ends at `max_pressure`; in small strain once the pressure
+//!   has settled on its plateau ([`settled`]: within the bracket asked
+//!   for); at the settlement stop (which the case must give: a plateau
+//!   may creep on); or when the observer has read the ultimate load.
 //!
 //! No checkpoint is written: an arc-length run is not resumed.
 
@@ -184,6 +185,9 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         if let Some(why) = control {
             return Ok((records, why));
         }
+        if !large && let Some(q) = settled(&records, l) {
+            return Ok((records, StopReason::Settled { pressure: q }));
+        }
         // no pressure step past the increment
         let cap = if step > 0.0 {
             length * l.increment / step
@@ -198,6 +202,31 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         k += 1;
     }
     Ok((records, StopReason::MaxLoad))
+}
+
+/// Small strain: the highest pressure, once the curve is past its plateau
+/// and the pressure rose by under the bracket (times itself) while the
+/// settlement doubled. A perfectly plastic curve creeps up to its limit,
+/// about as much again as over the last doubling: the bracket is then the
+/// reading's error bar, as it is under load control.
+fn settled(records: &[StepRecord], l: &Loading) -> Option<f64> {
+    let bracket = l.cutting?.bracket;
+    let reading = super::limit::Reading {
+        tangent_factor: l.steep_factor,
+        large_deformation: false,
+        arc_length: true,
+    };
+    let u = super::limit::ultimate(records, None, super::Driven::Pressure, reading);
+    let top = u
+        .limit
+        .filter(|_| u.definition == Some(super::limit::Definition::Peak))?;
+    let last = records.last()?.settlement;
+    let half = records
+        .iter()
+        .filter(|r| r.load_step > 0 && r.settlement <= 0.5 * last)
+        .map(|r| r.pressure)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (half > 0.0 && top - half <= bracket * top).then_some(top)
 }
 
 /// The observer's look at the last record; its stop, if it asks for one.

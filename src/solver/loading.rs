@@ -122,6 +122,9 @@ pub enum StopReason {
     Interrupted,
     /// The observer found the collapse load and asked to stop soon after.
     Collapse { pressure: f64 },
+    /// Arc-length in small strain: past the plateau, the pressure rose by
+    /// under the bracket while the settlement doubled; the highest, Pa.
+    Settled { pressure: f64 },
     /// A dynamic run reached its end time, s.
     EndTime { time: f64 },
     /// Strength reduction: F past this found no equilibrium (or moved too far).
