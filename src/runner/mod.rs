@@ -639,7 +639,12 @@ fn load<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     resume: Option<loading::Resume>,
 ) -> std::io::Result<Loaded> {
     let start = Instant::now();
-    let (records, stop) = loading::run_from(solver, driver, loading, watch, resume)?;
+    // arc-length steps are their own loop (resume is refused for them)
+    let (records, stop) = if loading.arc_length {
+        crate::solver::arc_length::run(solver, driver, loading, watch)?
+    } else {
+        loading::run_from(solver, driver, loading, watch, resume)?
+    };
     let wall = start.elapsed().as_secs_f64();
     watch.folder.progress.finish();
     let last = records.last().map_or(0, |r| r.load_step);

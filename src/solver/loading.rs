@@ -32,7 +32,7 @@ pub struct Loading {
     /// The largest pressure or settlement.
     pub max_pressure: f64,
     /// After the first load step, arc-length steps (Newton; pressure
-    /// only): [`super::arc_length`].
+    /// only): [`super::arc_length::run`] runs them, not [`run_from`].
     pub arc_length: bool,
     /// Stop once the monitored settlement passes this, m.
     pub max_settlement: Option<f64>,
@@ -271,7 +271,9 @@ pub fn run_from<M: Material, const NODES: usize, D: Driver<M, NODES>>(
     resume: Option<Resume>,
 ) -> std::io::Result<(Vec<StepRecord>, StopReason)> {
     if l.arc_length {
-        return super::arc_length::run(s, driver, l, obs);
+        return Err(std::io::Error::other(
+            "arc-length loading runs in solver::arc_length::run, not loading::run_from",
+        ));
     }
     let explicit = driver.time_step().is_some();
     let mut snap = Snapshot::default();
