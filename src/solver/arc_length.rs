@@ -41,7 +41,11 @@ pub fn run<M: Material, const NODES: usize, D: Driver<M, NODES>>(
 ) -> std::io::Result<(Vec<StepRecord>, StopReason)> {
     let mut records = Vec::new();
     let mut snap = Snapshot::default();
-    let cutting = l.cutting.expect("arc-length loading cuts its steps");
+    let (Some(cutting), None) = (l.cutting, driver.time_step()) else {
+        return Err(std::io::Error::other(
+            "arc-length loading needs Newton's driver and step cutting",
+        ));
+    };
     if l.gravity {
         let r = match driver.equilibrate(s, Stage::Gravity, &|| obs.interrupted()) {
             Ok(r) => r,

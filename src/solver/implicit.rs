@@ -578,15 +578,10 @@ impl<M: Material> Newton<M> {
             self.singular = true;
             return None;
         };
-        let factored = linear.factor_seconds;
-        let solved = linear.solve(&self.pattern, &self.values, &self.residual, &mut self.delta);
-        let factoring = linear.factor_seconds - factored;
-        if let Some(t) = self.timing.as_mut() {
-            t.factor += factoring;
-            t.solve -= factoring;
-        }
+        let (p, v, t) = (&self.pattern, &self.values, &mut self.timing);
+        let solved = timed_solve(linear, t, p, v, &self.residual, &mut self.delta);
         self.lap(clock, |t| &mut t.solve);
-        if solved.is_err() {
+        if !solved {
             self.singular = true;
             return None;
         }
@@ -709,6 +704,26 @@ impl<M: Material> Newton<M> {
         }
         Ok(())
     }
+}
+
+/// `linear.solve`, true if it solved; the seconds of the numeric
+/// factorisations it made counted as factorisation, not solve.
+fn timed_solve(
+    linear: &mut Linear,
+    timing: &mut Option<NewtonTimes>,
+    p: &Pattern,
+    values: &[f64],
+    rhs: &[f64],
+    x: &mut [f64],
+) -> bool {
+    let factored = linear.factor_seconds;
+    let solved = linear.solve(p, values, rhs, x).is_ok();
+    let factoring = linear.factor_seconds - factored;
+    if let Some(t) = timing.as_mut() {
+        t.factor += factoring;
+        t.solve -= factoring;
+    }
+    solved
 }
 
 /// How a stage's iterations ended.

@@ -16,7 +16,7 @@
 //! displacement going back, the unloading branch), has not converged, and
 //! the loading shortens the arc.
 
-use super::{Iterated, Newton};
+use super::{Iterated, Newton, timed_solve};
 use crate::material::Material;
 use crate::mesh::NONE;
 use crate::solver::Solver;
@@ -30,37 +30,37 @@ pub(super) struct Scratch {
     nodal: Vec<[f64; 2]>,
 }
 
+/// The free displacements of the active nodes: (node, direction, equation).
+fn free_dofs<'a>(
+    active: &'a [u32],
+    eq: &'a [u32],
+) -> impl Iterator<Item = (usize, usize, usize)> + 'a {
+    active.iter().flat_map(move |&n| {
+        let n = n as usize;
+        (0..2).filter_map(move |d| {
+            let e = eq[2 * n + d];
+            (e != NONE).then_some((n, d, e as usize))
+        })
+    })
+}
+
 impl<M: Material> Newton<M> {
     /// |du| over the free displacements of the active nodes.
     pub(super) fn travel<const NODES: usize>(&self, s: &Solver<M, NODES>) -> f64 {
-        let (g, eq) = (&s.grid, &self.pattern.eq);
-        let mut sum = 0.0;
-        for &n in &g.active {
-            let n = n as usize;
-            for d in 0..2 {
-                if eq.get(2 * n + d).is_some_and(|&e| e != NONE) {
-                    sum += g.du[n][d] * g.du[n][d];
-                }
-            }
-        }
-        sum.sqrt()
+        let du = &s.grid.du;
+        free_dofs(&s.grid.active, &self.pattern.eq)
+            .map(|(n, d, _)| du[n][d] * du[n][d])
+            .sum::<f64>()
+            .sqrt()
     }
 
     /// F1 . du over the free displacements: how far the load's own
     /// displacement (the settlement it works on) went.
     fn load_travel<const NODES: usize>(&self, s: &Solver<M, NODES>) -> f64 {
-        let (g, eq) = (&s.grid, &self.pattern.eq);
-        let mut sum = 0.0;
-        for &n in &g.active {
-            let n = n as usize;
-            for d in 0..2 {
-                let e = eq[2 * n + d];
-                if e != NONE {
-                    sum += g.du[n][d] * self.arc.unit[e as usize];
-                }
-            }
-        }
-        sum
+        let du = &s.grid.du;
+        free_dofs(&s.grid.active, &self.pattern.eq)
+            .map(|(n, d, e)| du[n][d] * self.arc.unit[e])
+            .sum()
     }
 
     /// An arc of `length` from pressure `from`.
@@ -81,14 +81,8 @@ impl<M: Material> Newton<M> {
         a.along.resize(n_eq, 0.0);
         a.nodal.resize(s.mesh.n_nodes(), [0.0; 2]);
         s.unit_load(&mut a.nodal);
-        for &n in &s.grid.active {
-            let n = n as usize;
-            for d in 0..2 {
-                let e = self.pattern.eq[2 * n + d];
-                if e != NONE {
-                    a.unit[e as usize] = a.nodal[n][d];
-                }
-            }
+        for (n, d, e) in free_dofs(&s.grid.active, &self.pattern.eq) {
+            a.unit[e] = a.nodal[n][d];
         }
         let unit_norm = a.unit.iter().map(|f| f * f).sum::<f64>().sqrt();
         self.lap(clock, |t| &mut t.other);
@@ -153,45 +147,25 @@ impl<M: Material> Newton<M> {
         self.lap(clock, |t| &mut t.assembly);
         self.gather_residual(s);
         let linear = self.linear.as_mut()?;
-        let factored = linear.factor_seconds;
-        let solved = linear
-            .solve(&self.pattern, &self.values, &self.residual, &mut self.delta)
-            .and_then(|_| {
-                linear.solve(
-                    &self.pattern,
-                    &self.values,
-                    &self.arc.unit,
-                    &mut self.arc.along,
-                )
-            });
-        let factoring = linear.factor_seconds - factored;
-        if let Some(t) = self.timing.as_mut() {
-            t.factor += factoring;
-            t.solve -= factoring;
-        }
+        let (p, v, t) = (&self.pattern, &self.values, &mut self.timing);
+        let solved = timed_solve(linear, t, p, v, &self.residual, &mut self.delta)
+            && timed_solve(linear, t, p, v, &self.arc.unit, &mut self.arc.along);
         self.lap(clock, |t| &mut t.solve);
-        if solved.is_err() {
+        if !solved {
             self.singular = true;
             return None;
         }
         // the quadratic in x over the free displacements
-        let (g, eq) = (&s.grid, &self.pattern.eq);
         let (mut aa, mut ab, mut bb, mut ua, mut ub, mut lb) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-        for &n in &g.active {
-            let n = n as usize;
-            for d in 0..2 {
-                let e = eq[2 * n + d];
-                if e != NONE {
-                    let u = g.du[n][d];
-                    let (a, b) = (u + self.delta[e as usize], self.arc.along[e as usize]);
-                    aa += a * a;
-                    ab += a * b;
-                    bb += b * b;
-                    ua += u * a;
-                    ub += u * b;
-                    lb += self.last_du[n][d] * b;
-                }
-            }
+        for (n, d, e) in free_dofs(&s.grid.active, &self.pattern.eq) {
+            let u = s.grid.du[n][d];
+            let (a, b) = (u + self.delta[e], self.arc.along[e]);
+            aa += a * a;
+            ab += a * b;
+            bb += b * b;
+            ua += u * a;
+            ub += u * b;
+            lb += self.last_du[n][d] * b;
         }
         let disc = ab * ab - bb * (aa - length * length);
         if !(bb > 0.0 && disc >= 0.0) {
