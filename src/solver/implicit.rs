@@ -564,11 +564,13 @@ impl<M: Material> Newton<M> {
     }
 
     /// One Newton correction with its line search; the new |R|, or None
-    /// when the tangent cannot be factored.
+    /// when the tangent cannot be factored. `reference` is the stage's
+    /// force, which |R| is measured against.
     fn iterate<const NODES: usize>(
         &mut self,
         s: &mut Solver<M, NODES>,
         r_now: f64,
+        reference: f64,
         clock: &mut Option<Instant>,
     ) -> Option<f64> {
         self.assemble(s);
@@ -579,7 +581,14 @@ impl<M: Material> Newton<M> {
             return None;
         };
         let (p, v, t) = (&self.pattern, &self.values, &mut self.timing);
-        let solved = timed_solve(linear, t, p, v, &self.residual, &mut self.delta);
+        // An inexact Newton (Dembo, Eisenstat & Steihaug 1982): the linear
+        // residual is left at x = |R|/reference of |R| (a forcing term of
+        // the order of |R|, so the iterates keep their quadratic rate), or
+        // at what leaves a tenth of the stage's tolerance, if that is
+        // tighter. Any tighter is lost in what the nonlinearity leaves.
+        let x = r_now / reference;
+        let tolerance = x.min(0.1 * self.settings.tolerance / x);
+        let solved = timed_solve(linear, t, p, v, &self.residual, &mut self.delta, tolerance);
         self.lap(clock, |t| &mut t.solve);
         if !solved {
             self.singular = true;
@@ -706,8 +715,9 @@ impl<M: Material> Newton<M> {
     }
 }
 
-/// `linear.solve`, true if it solved; the seconds of the numeric
-/// factorisations it made counted as factorisation, not solve.
+/// `linear.solve` to a relative residual `tolerance`, true if it solved;
+/// the seconds of the numeric factorisations it made counted as
+/// factorisation, not solve.
 fn timed_solve(
     linear: &mut Linear,
     timing: &mut Option<NewtonTimes>,
@@ -715,9 +725,10 @@ fn timed_solve(
     values: &[f64],
     rhs: &[f64],
     x: &mut [f64],
+    tolerance: f64,
 ) -> bool {
     let factored = linear.factor_seconds;
-    let solved = linear.solve(p, values, rhs, x).is_ok();
+    let solved = linear.solve(p, values, rhs, x, tolerance).is_ok();
     let factoring = linear.factor_seconds - factored;
     if let Some(t) = timing.as_mut() {
         t.factor += factoring;
@@ -788,7 +799,7 @@ impl<M: Material> Newton<M> {
                 break false;
             }
             it += 1;
-            match self.iterate(s, r, clock) {
+            match self.iterate(s, r, reference, clock) {
                 Some(next) if next.is_finite() => r = next,
                 _ => break false,
             }
@@ -1092,7 +1103,9 @@ mod tests {
         s.loads.pressure = 505e3;
         driver.begin(&mut s, 0.0);
         let r = driver.evaluate(&mut s);
-        driver.iterate(&mut s, r, &mut None).expect("a Newton step");
+        driver
+            .iterate(&mut s, r, f64::INFINITY, &mut None)
+            .expect("a Newton step");
         (s, driver)
     }
 
@@ -1165,7 +1178,9 @@ mod tests {
         s.loads.settlement += 0.25e-3;
         driver.begin(&mut s, 0.25e-3);
         let r = driver.evaluate(&mut s);
-        driver.iterate(&mut s, r, &mut None).expect("a Newton step");
+        driver
+            .iterate(&mut s, r, f64::INFINITY, &mut None)
+            .expect("a Newton step");
         (s, driver)
     }
 

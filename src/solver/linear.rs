@@ -11,13 +11,15 @@
 //! - Factors are reused while GMRES converges in fewer iterations than a
 //!   factorisation costs (counted in multiply-adds, not timed: the same
 //!   choices, and so the same bits, on any machine and thread count).
-//! - Each solve is to a relative residual of 1e-10, so Newton's iterates
-//!   are those of an exact solve and it keeps its quadratic rate.
+//! - Each solve is to the relative residual its caller asks, never below
+//!   1e-10: Newton asks an inexact Newton's forcing term, of the order of
+//!   its |R|, so that its iterates keep their quadratic rate; the arc's
+//!   bordered solves ask 1e-10, an exact solve's.
 
 use super::krylov::{Gmres, Outcome};
 use super::sparse::{Ldlt, Lu, Pattern, Singular};
 
-/// GMRES's relative residual for a Newton correction.
+/// GMRES's tightest relative residual: an exact solve's, to Newton.
 pub const TOLERANCE: f64 = 1e-10;
 /// Or, where K's conditioning puts that under rounding, a normwise
 /// backward error |R - K x| / (|K| |x| + |R|) (infinity norms) of 1000
@@ -115,18 +117,21 @@ impl Linear {
             .clamp(FRESH_ITERATIONS, 400)
     }
 
-    /// x with |R - K x| <= TOLERANCE |R|, K of pattern `p` with `values`.
+    /// x with |R - K x| <= tolerance |R| (at least [`TOLERANCE`]), K of
+    /// pattern `p` with `values`.
     pub fn solve(
         &mut self,
         p: &Pattern,
         values: &[f64],
         rhs: &[f64],
         x: &mut [f64],
+        tolerance: f64,
     ) -> Result<Outcome, Singular> {
+        let tolerance = tolerance.max(TOLERANCE);
         self.counts.solves += 1;
         if !matches!(self.current, Factors::None) && !self.refresh {
             let limit = self.stale_limit();
-            let out = self.gmres_with_current(p, values, rhs, x, limit);
+            let out = self.gmres_with_current(p, values, rhs, x, tolerance, limit);
             if out.converged {
                 self.refresh = out.iterations > limit / 2;
                 return Ok(out);
@@ -142,7 +147,7 @@ impl Linear {
             if factored.is_ok() {
                 self.current = Factors::Ldlt;
                 let limit = self.fresh_limit();
-                let out = self.gmres_with_current(p, values, rhs, x, limit);
+                let out = self.gmres_with_current(p, values, rhs, x, tolerance, limit);
                 if out.converged {
                     return Ok(out);
                 }
@@ -163,7 +168,7 @@ impl Linear {
         self.factor_seconds += clock.elapsed().as_secs_f64();
         factored?;
         self.current = Factors::Lu;
-        let out = self.gmres_with_current(p, values, rhs, x, FRESH_ITERATIONS);
+        let out = self.gmres_with_current(p, values, rhs, x, tolerance, FRESH_ITERATIONS);
         if out.converged {
             Ok(out)
         } else {
@@ -181,6 +186,7 @@ impl Linear {
         values: &[f64],
         rhs: &[f64],
         x: &mut [f64],
+        tolerance: f64,
         limit: usize,
     ) -> Outcome {
         let apply = |v: &[f64], y: &mut [f64]| p.apply(values, v, y);
@@ -188,12 +194,12 @@ impl Linear {
             Factors::Ldlt => {
                 let ldlt = &mut self.ldlt;
                 self.gmres
-                    .solve(rhs, x, TOLERANCE, limit, apply, |r| ldlt.solve(r))
+                    .solve(rhs, x, tolerance, limit, apply, |r| ldlt.solve(r))
             }
             Factors::Lu => {
                 let lu = self.lu.as_mut().expect("LU factors");
                 self.gmres
-                    .solve(rhs, x, TOLERANCE, limit, apply, |r| lu.solve(r))
+                    .solve(rhs, x, tolerance, limit, apply, |r| lu.solve(r))
             }
             Factors::None => unreachable!("GMRES without factors"),
         };
@@ -298,7 +304,7 @@ mod tests {
         let b: Vec<f64> = (0..p.n_eq).map(|i| 1.0 + (i as f64 * 0.37).sin()).collect();
         let mut x = vec![0.0; p.n_eq];
         let mut lin = Linear::new(&p).unwrap();
-        let out = lin.solve(&p, &v, &b, &mut x).unwrap();
+        let out = lin.solve(&p, &v, &b, &mut x, TOLERANCE).unwrap();
         assert!(
             out.iterations > 1,
             "the symmetric part is not the matrix: {out:?}"
@@ -328,7 +334,7 @@ mod tests {
         let b = vec![1.0; p.n_eq];
         let mut x = vec![0.0; p.n_eq];
         let mut lin = Linear::new(&p).unwrap();
-        let out = lin.solve(&p, &v, &b, &mut x).unwrap();
+        let out = lin.solve(&p, &v, &b, &mut x, TOLERANCE).unwrap();
         // the factors' rounding, 1e-7, then 1e-14
         assert_eq!(out.iterations, 2, "{out:?}");
         assert!(!lin.ldlt.double_precision);
@@ -344,18 +350,19 @@ mod tests {
         // within 1e-6 of them: two iterations, under what a factorisation
         // of even this small a system costs
         let symmetric = |i: usize, j: usize| unsymmetric(i.min(j), i.max(j));
-        lin.solve(&p, &values(&p, symmetric), &b, &mut x).unwrap();
+        lin.solve(&p, &values(&p, symmetric), &b, &mut x, TOLERANCE)
+            .unwrap();
         let nearby = values(&p, |i, j| {
             symmetric(i, j) * (1.0 + 1e-6 * ((i + j) % 5) as f64)
         });
-        lin.solve(&p, &nearby, &b, &mut x).unwrap();
+        lin.solve(&p, &nearby, &b, &mut x, TOLERANCE).unwrap();
         assert!(residual(&p, &nearby, &x, &b) <= TOLERANCE);
         assert_eq!(lin.counts.ldlt_factorisations, 1, "{:?}", lin.counts);
         // a tangent far from the factors' is refactored
         let far = values(&p, |i, j| {
             symmetric(i, j) * (1.0 + 0.5 * ((i + j) % 3) as f64)
         });
-        lin.solve(&p, &far, &b, &mut x).unwrap();
+        lin.solve(&p, &far, &b, &mut x, TOLERANCE).unwrap();
         assert!(residual(&p, &far, &x, &b) <= TOLERANCE);
         assert_eq!(lin.counts.ldlt_factorisations, 2, "{:?}", lin.counts);
     }
@@ -382,7 +389,7 @@ mod tests {
         let b: Vec<f64> = (0..p.n_eq).map(|i| 1.0 + (i % 7) as f64).collect();
         let mut x = vec![0.0; p.n_eq];
         let mut lin = Linear::new(&p).unwrap();
-        let out = lin.solve(&p, &v, &b, &mut x).unwrap();
+        let out = lin.solve(&p, &v, &b, &mut x, TOLERANCE).unwrap();
         let r = residual(&p, &v, &x, &b);
         assert!(r > TOLERANCE && r < 1e-6, "{r}, {out:?}");
         let mut rows = vec![0.0; p.n_eq];
@@ -422,7 +429,7 @@ mod tests {
         let b: Vec<f64> = (0..p.n_eq).map(|i| (i + 1) as f64).collect();
         let mut x = vec![0.0; p.n_eq];
         let mut lin = Linear::new(&p).unwrap();
-        lin.solve(&p, &v, &b, &mut x).unwrap();
+        lin.solve(&p, &v, &b, &mut x, TOLERANCE).unwrap();
         assert!(residual(&p, &v, &x, &b) <= TOLERANCE);
         assert_eq!(lin.counts.lu_factorisations, 1, "{:?}", lin.counts);
     }

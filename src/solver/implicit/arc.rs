@@ -20,6 +20,7 @@ use super::{Iterated, Newton, timed_solve};
 use crate::material::Material;
 use crate::mesh::NONE;
 use crate::solver::Solver;
+use crate::solver::linear::TOLERANCE;
 use std::time::Instant;
 
 /// Per equation: the unit pressure's force F1 and K^-1 F1; per node, F1.
@@ -148,8 +149,17 @@ impl<M: Material> Newton<M> {
         self.gather_residual(s);
         let linear = self.linear.as_mut()?;
         let (p, v, t) = (&self.pattern, &self.values, &mut self.timing);
-        let solved = timed_solve(linear, t, p, v, &self.residual, &mut self.delta)
-            && timed_solve(linear, t, p, v, &self.arc.unit, &mut self.arc.along);
+        // both exact: the arc's quadratic is solved on them
+        let solved = timed_solve(linear, t, p, v, &self.residual, &mut self.delta, TOLERANCE)
+            && timed_solve(
+                linear,
+                t,
+                p,
+                v,
+                &self.arc.unit,
+                &mut self.arc.along,
+                TOLERANCE,
+            );
         self.lap(clock, |t| &mut t.solve);
         if !solved {
             self.singular = true;
