@@ -29,7 +29,8 @@ import common  # noqa: E402
 common.ensure_venv()
 import make_meshes  # noqa: E402
 
-QUIET = ["output.particles=false", "output.grid=false", "solver.scheme=implicit"]
+# EVS by name: the documented tables were made with it
+QUIET = ["output.particles=false", "output.grid=false", "solver.scheme=implicit", "solver.evs=true"]
 SMALL = ["solver.mode=small", "gravity.enabled=false"]
 ARC = ["load.arc_length=true"]
 

@@ -34,7 +34,9 @@ def main():
         ("1.0 m quads (Gmsh)", [mesh("quad", 1.0)]),
         ("0.2 m quads (Gmsh)", [mesh("quad", 0.2)]),
     ]
-    common_sets = ["solver.scheme=explicit", "output.particles=false", "output.grid=false", "stop.steps_after_collapse=5"]
+    # EVS by name: the documented tables were made with it
+    common_sets = ["solver.scheme=explicit", "solver.evs=true", "output.particles=false", "output.grid=false",
+                   "stop.steps_after_collapse=5"]
     specs = []
     for tol in ("0.01", "0.001"):
         for k, (_, msets) in enumerate(footings):

@@ -48,7 +48,8 @@ def main():
     common.build()
     rows = []
     for m in a.meshes:
-        sets = ["output.particles=false", "output.grid=false"]
+        # EVS by name: the documented tables were made with it
+        sets = ["solver.evs=true", "output.particles=false", "output.grid=false"]
         if m != "default":
             os.makedirs(os.path.join(a.out, "meshes"), exist_ok=True)
             path = make_meshes.make("quad", float(m), os.path.join(a.out, "meshes"))

@@ -48,7 +48,8 @@ def main():
         os.makedirs(os.path.join(meshes, d), exist_ok=True)
     m41 = make_meshes.make("quad", 0.5, os.path.join(meshes, "41"), "4.1", False)
     m22 = make_meshes.make("quad", 0.5, os.path.join(meshes, "22"), "2.2", True)
-    off = ["output.particles=false", "output.grid=false"] + a.set
+    # EVS by name, as the fig6 case: the documented tables were made with it
+    off = ["solver.evs=true", "output.particles=false", "output.grid=false"] + a.set
     fig6 = os.path.join(common.ROOT, "cases", "footing-fig6-quad-0.5.toml")
     variants = [
         ("default, 2 kPa steps", None, []),

@@ -35,7 +35,8 @@ def main():
         common.MPM = os.path.abspath(a.mpm)
     else:
         common.build()
-    off = ["solver.scheme=explicit", "output.particles=false", "output.grid=false"]
+    # EVS by name: the documented tables were made with it
+    off = ["solver.scheme=explicit", "solver.evs=true", "output.particles=false", "output.grid=false"]
     specs = []
     for tol in ("0.01", "0.001"):
         for k in range(a.runs):

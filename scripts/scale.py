@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """The implicit scheme at scale: the default footing's whole 2 kPa curve on
-Gmsh quads of 0.2, 0.1, 0.05 (and 0.025) m, and where each Newton
+Gmsh quads of 0.2, 0.1, 0.05 (and 0.025) m (mean dilatation, the default
+on quads; --set solver.evs=true for EVS), and where each Newton
 iteration's time goes.
 
     python3 scripts/scale.py                       # 0.2, 0.1 and 0.05 m
@@ -44,7 +45,7 @@ def main():
     ap.add_argument("--check", action="store_true", help="fail unless q_u is within 0.2%% of the tight answer")
     ap.add_argument("--tight", action="store_true", help="run the tight answer too, on every mesh")
     ap.add_argument("--set", action="append", default=[], help="more case overrides, key=value "
-                    "(e.g. solver.evs=false, solver.mean_dilatation=true); the tight runs take them too")
+                    "(e.g. solver.evs=true: the paper's treatment, not the default case's); the tight runs take them too")
     a = ap.parse_args()
     out = os.path.abspath(a.out)
     os.makedirs(os.path.join(out, "meshes"), exist_ok=True)

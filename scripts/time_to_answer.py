@@ -38,7 +38,8 @@ def main():
     common.build()
     fine = make_meshes.make("quad", 0.2, a.out)
     meshes = [("default, 0.5 m quads", []), ("0.2 m quads (Gmsh)", [f"mesh.file={os.path.abspath(fine)}"])]
-    off = ["solver.scheme=explicit", "output.particles=false", "output.grid=false"]
+    # EVS by name: the documented tables were made with it
+    off = ["solver.scheme=explicit", "solver.evs=true", "output.particles=false", "output.grid=false"]
     print("| case | change | q_u/c | load steps | time steps | wall s | steps after collapse |")
     print("| --- | --- | --- | --- | --- | --- | --- |")
     for mesh, msets in meshes:

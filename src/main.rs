@@ -179,6 +179,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
             };
             if print_case {
                 print!("{}", c.to_toml()?);
+                if c.solver.evs.is_none() && c.solver.mean_dilatation.is_none() {
+                    println!(
+                        "# solver.evs and solver.mean_dilatation not named: mean dilatation on a mesh of quads, EVS where it has triangles"
+                    );
+                }
                 return Ok(ExitCode::SUCCESS);
             }
             let stem = case

@@ -223,8 +223,8 @@ fn overrides_index_arrays_of_tables() {
         &["materials is an array: give an index, as materials.0.cohesion"],
     );
     refused(
-        &["run", "--set", "solver.evs.x=1"],
-        &["solver.evs is a value, not a table"],
+        &["run", "--set", "solver.mode.x=1"],
+        &["solver.mode is a value, not a table"],
     );
     // an index that exists works, and lands where it says
     let out = Command::new(env!("CARGO_BIN_EXE_mpm"))
@@ -262,7 +262,7 @@ fn bad_case_files() {
         ),
         (
             "wrong-type.toml",
-            base.replace("evs = true", "evs = 1"),
+            base.replace("[solver]", "[solver]\nevs = 1"),
             vec!["line", "solver.evs"],
         ),
         (
@@ -546,6 +546,19 @@ fn bad_mohr_coulomb_keys() {
     refused(
         &["run", &path],
         &["solver.mean_dilatation", "changes nothing"],
+    );
+    // naming neither, triangles take EVS, which dilatant flow would upset
+    let path = case(
+        "cohesion = 1e3\nfriction_angle = 30.0\ndilation_angle = 10.0",
+        "",
+    );
+    let tri = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("cells = \"quad\"", "cells = \"tri\"");
+    let path = write(&dir, "mc-tri-dilatant.toml", tri.as_bytes());
+    refused(
+        &["run", &path],
+        &["materials[0].dilation_angle", "on 3-node triangles"],
     );
 }
 

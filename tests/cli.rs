@@ -462,3 +462,21 @@ fn a_self_weight_stage_without_equilibrium_exits_non_zero() {
     assert_eq!(v["stop"]["reason"], "gravity_not_converged");
     assert!(d.join("particles_0000.vtu").exists());
 }
+
+#[test]
+fn the_summary_says_which_treatment_against_locking_ran() {
+    // naming neither: the default case's quads take mean dilatation,
+    // triangles EVS; naming one, that one
+    for (k, (sets, want)) in [
+        (&[][..], "mean_dilatation"),
+        (&["mesh.block.cells=\"tri\""][..], "evs"),
+        (&["solver.evs=true"][..], "evs"),
+        (&["solver.evs=false"][..], "none"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let (_, v) = short_run(&format!("volumetric-{k}"), sets);
+        assert_eq!(v["volumetric"], want, "{sets:?}");
+    }
+}

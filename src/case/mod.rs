@@ -395,11 +395,16 @@ pub enum Scheme {
 pub struct SolverOptions {
     pub scheme: Scheme,
     pub mode: Mode,
-    /// Enhanced volumetric strain against locking (paper Eq. 17-19).
-    pub evs: bool,
-    /// The cell's mean dilatation (B-bar) against locking, for dilatant
-    /// flow (Mohr–Coulomb with psi > 0), in place of `evs`.
-    pub mean_dilatation: bool,
+    /// Enhanced volumetric strain against locking (paper Eq. 17-19). With
+    /// neither this nor `mean_dilatation` given, the cells choose
+    /// ([`problem::volumetric`]); with one given, the other is off unless
+    /// given too.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub evs: Option<bool>,
+    /// The cell's mean dilatation (B-bar) against locking, on quads: EVS's
+    /// answers with a narrower stencil, and stable under dilatant flow.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_dilatation: Option<bool>,
     /// Courant number C of dt = C h_min / c_d (Eq. 13).
     pub courant: f64,
     /// Local damping alpha.
@@ -435,8 +440,8 @@ impl Default for SolverOptions {
     fn default() -> Self {
         SolverOptions {
             mode: Mode::Large,
-            evs: true,
-            mean_dilatation: false,
+            evs: None,
+            mean_dilatation: None,
             courant: 0.9,
             damping: 0.75,
             adaptive_damping: true,
@@ -647,11 +652,11 @@ mod tests {
     fn the_default_case_parses_and_takes_overrides() {
         let c = Case::default_case(&[]).unwrap();
         assert_eq!(c.particles.per_cell, 4);
-        assert!(c.solver.evs);
+        assert_eq!(c.solver.evs, None);
         assert_eq!(c.reference, Some(Reference::Prandtl));
         let c = Case::default_case(&["solver.evs=false".into(), "particles.per_cell=1".into()])
             .unwrap();
-        assert!(!c.solver.evs);
+        assert_eq!(c.solver.evs, Some(false));
         assert_eq!(c.particles.per_cell, 1);
         // the case as run parses back to the same thing
         let again = parse(&c.to_toml().unwrap()).unwrap();
@@ -686,7 +691,7 @@ mod tests {
             e.contains("unknown field `bogus`") && e.contains("line"),
             "{e}"
         );
-        let e = parse(&base.replace("evs = true", "evs = \"yes\""))
+        let e = parse(&base.replace("[solver]", "[solver]\nevs = \"yes\""))
             .unwrap_err()
             .to_string();
         assert!(e.contains("line") && e.contains("bool"), "{e}");
@@ -728,7 +733,7 @@ mod tests {
         // a schema error of the merged case: the key's line in the file
         let e = set("solver.evs=\"yes\"");
         assert!(
-            e.contains("line 54: solver.evs (from --set): invalid type"),
+            e.contains("line 52: solver.evs (from --set): invalid type"),
             "{e}"
         );
     }

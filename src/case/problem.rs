@@ -2,7 +2,7 @@
 //! particles seeded, materials built, and the plain settings of the
 //! formulation, the driver and the loading.
 
-use super::{BodyKind, Case, ContactKind, Scheme};
+use super::{BodyKind, Case, ContactKind, Scheme, SolverOptions};
 use crate::error::InputError;
 use crate::material::{AnyModel, Material};
 use crate::mesh::{CellKind, Mesh, gmsh};
@@ -110,6 +110,21 @@ pub fn mesh(case: &Case, case_file: &Path) -> Result<Mesh, InputError> {
     }
 }
 
+/// The treatment against locking, (EVS, mean dilatation): what the case
+/// names, the other off unless named too; naming neither, mean dilatation
+/// where the mesh is all quads (EVS's q_u to four digits at a quarter of
+/// its factorisation: docs/solver.md) and EVS where it has triangles,
+/// whose strain is constant (their mean is themselves).
+pub fn volumetric(s: &SolverOptions, mesh: &Mesh) -> (bool, bool) {
+    match (s.evs, s.mean_dilatation) {
+        (None, None) => {
+            let triangles = mesh.count(CellKind::Tri3) > 0;
+            (triangles, !triangles)
+        }
+        (evs, md) => (evs.unwrap_or(false), md.unwrap_or(false)),
+    }
+}
+
 /// The case's mesh and particles, with every group the case names checked
 /// against the mesh, and the solver's settings.
 pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
@@ -152,14 +167,24 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
             density[c as usize] = m.density;
         }
     }
+    let (evs, mean_dilatation) = volumetric(&case.solver, &mesh);
     // a triangle's strain is constant over it: its mean is itself
-    if case.solver.mean_dilatation
-        && (0..mesh.n_cells()).any(|c| material[c] != u16::MAX && mesh.kinds[c] == CellKind::Tri3)
-    {
+    let soil_tri =
+        (0..mesh.n_cells()).any(|c| material[c] != u16::MAX && mesh.kinds[c] == CellKind::Tri3);
+    if mean_dilatation && soil_tri {
         return Err(bad(
             "solver.mean_dilatation",
             "mean_dilatation = true on 3-node triangles changes nothing (their strain is constant over the cell) and they lock; use solver.evs = true, or quads".into(),
         ));
+    }
+    if evs && case.solver.evs.is_none() {
+        // chosen for the triangles: EVS is unstable under dilatant flow
+        if let Some(i) = case.materials.iter().position(|m| m.model.dilatant()) {
+            return Err(bad(
+                &format!("materials[{i}].dilation_angle"),
+                "dilation_angle > 0 on 3-node triangles: EVS, which triangles take against locking, is unstable under dilatant flow, and mean dilatation does nothing on them; mesh the soil in quads, or set solver.evs = false (no treatment: locks where nu > 0.45)".into(),
+            ));
+        }
     }
     let mut fixities = Vec::new();
     for (i, f) in case.fixities.iter().enumerate() {
@@ -336,8 +361,8 @@ pub fn setup(case: &Case, case_file: &Path) -> Result<Setup, InputError> {
         problem,
         formulation: Formulation {
             mode: s.mode,
-            evs: s.evs,
-            mean_dilatation: s.mean_dilatation,
+            evs,
+            mean_dilatation,
         },
         scheme: s.scheme,
         newton: NewtonSettings {
@@ -657,8 +682,7 @@ pub fn warnings(case: &Case, mesh: &Mesh, materials: &[AnyModel]) -> Vec<String>
                 .into(),
         );
     }
-    if !case.solver.evs
-        && !case.solver.mean_dilatation
+    if volumetric(&case.solver, mesh) == (false, false)
         && materials.iter().any(|m| m.elastic().nu > 0.45)
     {
         w.push("nu > 0.45 without enhanced volumetric strain or mean dilatation: low-order cells lock (too stiff); set solver.evs = true (or solver.mean_dilatation = true on quads)".into());
@@ -697,4 +721,31 @@ pub fn warnings(case: &Case, mesh: &Mesh, materials: &[AnyModel]) -> Vec<String>
         ));
     }
     w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cells_choose_the_treatment_against_locking_unless_the_case_names_one() {
+        let treatment = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            let case = Case::default_case(&sets).unwrap();
+            let f = setup(&case, Path::new("default")).unwrap().formulation;
+            (f.evs, f.mean_dilatation)
+        };
+        let tri = "mesh.block.cells=\"tri\"";
+        // (EVS, mean dilatation)
+        assert_eq!(treatment(&[]), (false, true));
+        assert_eq!(treatment(&[tri]), (true, false));
+        assert_eq!(treatment(&["solver.evs=true"]), (true, false));
+        assert_eq!(treatment(&["solver.evs=false"]), (false, false));
+        assert_eq!(treatment(&[tri, "solver.evs=false"]), (false, false));
+        assert_eq!(treatment(&["solver.mean_dilatation=false"]), (false, false));
+        assert_eq!(
+            treatment(&["solver.evs=false", "solver.mean_dilatation=true"]),
+            (false, true)
+        );
+    }
 }

@@ -267,20 +267,18 @@ impl Case {
                 );
             }
         }
-        if s.evs && s.mean_dilatation {
+        if s.evs == Some(true) && s.mean_dilatation == Some(true) {
             return bad(
                 &key("solver", "mean_dilatation"),
                 "mean_dilatation = true with evs = true: choose one".into(),
             );
         }
-        if s.evs {
-            let dilatant = self.materials.iter().position(|m| {
-                matches!(&m.model, crate::material::ModelSpec::MohrCoulomb(mc) if mc.dilation_angle > 0.0)
-            });
+        if s.evs == Some(true) {
+            let dilatant = self.materials.iter().position(|m| m.model.dilatant());
             if let Some(i) = dilatant {
                 return bad(
                     &[At::Key("materials"), At::Index(i), At::Key("dilation_angle")],
-                    "dilation_angle > 0 with solver.evs = true: EVS's unsymmetric coupling is unstable under dilatant flow; set solver.evs = false and solver.mean_dilatation = true".into(),
+                    "dilation_angle > 0 with solver.evs = true: EVS's unsymmetric coupling is unstable under dilatant flow; on quads leave solver.evs out (mean dilatation), or set solver.mean_dilatation = true".into(),
                 );
             }
         }

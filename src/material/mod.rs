@@ -249,6 +249,13 @@ models! {
     "mohr-coulomb" => MohrCoulomb(MohrCoulomb, MohrCoulombSpec),
 }
 
+impl ModelSpec {
+    /// Whether plastic flow changes the volume (psi > 0).
+    pub fn dilatant(&self) -> bool {
+        matches!(self, ModelSpec::MohrCoulomb(mc) if mc.dilation_angle > 0.0)
+    }
+}
+
 /// Test trials: uniform numbers in [-1, 1) from `seed` (a 64-bit LCG),
 /// the same sequence on every machine.
 #[cfg(test)]

@@ -18,6 +18,9 @@ pub struct Summary {
     pub dt: Option<f64>,
     /// "explicit" or "implicit".
     pub scheme: crate::case::Scheme,
+    /// The treatment against locking that ran: "evs", "mean_dilatation"
+    /// or "none" (the cells choose where the case names neither).
+    pub volumetric: &'static str,
     /// Implicit: seconds in the stress update (with the residual),
     /// assembly, factorisation, solve and the rest.
     #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]

@@ -480,6 +480,11 @@ impl Job<'_> {
             particles_per_cell: case.particles.per_cell,
             dt,
             scheme,
+            volumetric: match (solver.formulation.evs, solver.formulation.mean_dilatation) {
+                (true, _) => "evs",
+                (false, true) => "mean_dilatation",
+                (false, false) => "none",
+            },
             phase_seconds: phases
                 .into_iter()
                 .map(|(k, v)| (k.to_string(), v))
