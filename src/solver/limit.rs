@@ -20,7 +20,7 @@
 //! plateau. The benchmark's tangent criterion, read at the steps as they
 //! came, stands beside it.
 
-use super::loading::{Control, Driven, StepRecord, StopReason};
+use super::loading::{Control, Driven, StepRecord, StopReason, steeper};
 use serde::Serialize;
 
 /// How the curve is read.
@@ -49,12 +49,6 @@ impl Default for Reading {
             arc_length: false,
         }
     }
-}
-
-/// Whether a load step of pressure increment `dq` that settled by `ds`
-/// has ds/dq above `factor` times the elastic slope `initial`.
-pub fn steeper(initial: f64, dq: f64, ds: f64, factor: f64) -> bool {
-    dq > 0.0 && initial > 0.0 && ds > factor * initial * dq
 }
 
 /// What ended the curve's stable part.

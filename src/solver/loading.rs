@@ -232,6 +232,12 @@ const GIVE_UP: f64 = 10.0;
 /// that each at most double the slope.
 pub(super) const BEND: f64 = 2.0;
 
+/// Whether a load step of pressure increment `dq` that settled by `ds`
+/// has ds/dq above `factor` times the elastic slope `initial`.
+pub fn steeper(initial: f64, dq: f64, ds: f64, factor: f64) -> bool {
+    dq > 0.0 && initial > 0.0 && ds > factor * initial * dq
+}
+
 /// The whole loading: self-weight, then pressure (or settlement) steps
 /// until the maximum, a step that finds no equilibrium at its smallest
 /// cut, the settlement limit, or the observer's stop. Only states in
@@ -378,7 +384,7 @@ pub fn run_from<M: Material, const NODES: usize, D: Driver<M, NODES>>(
         // strain a steep step that converged is on the way to the limit.
         let steep = r.converged
             && matches!((l.driven, initial), (Driven::Pressure, Some(i))
-                if super::limit::steeper(i, level - from, s.settlement() - start, l.steep_factor));
+                if steeper(i, level - from, s.settlement() - start, l.steep_factor));
         // Nor may one step bend the curve more than BEND times: a long step
         // over the turn has a secant below the factor, and the turn would
         // pass unseen (a 20 kPa step from 5.0 to 5.2 c did).
