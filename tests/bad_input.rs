@@ -537,25 +537,28 @@ fn bad_mohr_coulomb_keys() {
     );
     let path = case(good, "evs = true\nmean_dilatation = true");
     refused(&["run", &path], &["mean_dilatation = true with evs = true"]);
+    // the same case on triangles
+    let on_triangles = |path: String, name: &str| {
+        let text = std::fs::read_to_string(path).unwrap();
+        write(
+            &dir,
+            name,
+            text.replace("cells = \"quad\"", "cells = \"tri\"")
+                .as_bytes(),
+        )
+    };
     // on triangles the cell's mean strain is the strain: refused, not locked
-    let path = case(good, "evs = false\nmean_dilatation = true");
-    let tri = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("cells = \"quad\"", "cells = \"tri\"");
-    let path = write(&dir, "mc-tri.toml", tri.as_bytes());
+    let path = on_triangles(
+        case(good, "evs = false\nmean_dilatation = true"),
+        "mc-tri.toml",
+    );
     refused(
         &["run", &path],
         &["solver.mean_dilatation", "changes nothing"],
     );
     // naming neither, triangles take EVS, which dilatant flow would upset
-    let path = case(
-        "cohesion = 1e3\nfriction_angle = 30.0\ndilation_angle = 10.0",
-        "",
-    );
-    let tri = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("cells = \"quad\"", "cells = \"tri\"");
-    let path = write(&dir, "mc-tri-dilatant.toml", tri.as_bytes());
+    let dilatant = "cohesion = 1e3\nfriction_angle = 30.0\ndilation_angle = 10.0";
+    let path = on_triangles(case(dilatant, ""), "mc-tri-dilatant.toml");
     refused(
         &["run", &path],
         &["materials[0].dilation_angle", "on 3-node triangles"],

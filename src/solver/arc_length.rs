@@ -24,8 +24,9 @@
 //! No checkpoint is written: an arc-length run is not resumed.
 
 use super::driver::{Driver, Stage};
-use super::loading::steeper;
-use super::loading::{BEND, Control, Loading, Observer, StepRecord, StopReason, back, stop_on};
+use super::loading::{
+    BEND, Control, Loading, Observer, StepRecord, StopReason, back, steeper, stop_on,
+};
 use super::snapshot::Snapshot;
 use super::{SolveError, Solver};
 use crate::material::Material;

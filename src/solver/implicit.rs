@@ -1103,6 +1103,7 @@ mod tests {
         s.loads.pressure = 505e3;
         driver.begin(&mut s, 0.0);
         let r = driver.evaluate(&mut s);
+        // against an infinite force |R| is nil: the correction solved exactly
         driver
             .iterate(&mut s, r, f64::INFINITY, &mut None)
             .expect("a Newton step");
@@ -1178,6 +1179,7 @@ mod tests {
         s.loads.settlement += 0.25e-3;
         driver.begin(&mut s, 0.25e-3);
         let r = driver.evaluate(&mut s);
+        // against an infinite force |R| is nil: the correction solved exactly
         driver
             .iterate(&mut s, r, f64::INFINITY, &mut None)
             .expect("a Newton step");
