@@ -149,6 +149,52 @@ fn the_active_grid_kept_up_through_a_fall_is_the_one_built_afresh() {
     }
 }
 
+#[test]
+fn particles_feel_the_fixities_in_their_velocity_update() {
+    // the unstressed column, falling and moving off its wall (the axis, x
+    // fixed) at v0: one step strains nothing before its velocity update,
+    // so every free node keeps v0 across and every fixed one stops, and
+    // FLIP's increment, the grid's change of velocity, leaves a particle
+    // v0 (1 - the sum of its weights on fixed nodes) across and -g dt
+    // down. Without the fixed nodes' change the particles by the wall
+    // kept v0 for ever.
+    let text = column_text(
+        1.0,
+        "",
+        "[[fixities]]\ngroup = \"axis\"\nx = true\n\n[solver]\nevs = false\ncourant = 0.5",
+    );
+    let case = Case::parse(Path::new("wall.toml"), &text, &[]).unwrap();
+    let (mut s, _): (Solver<Elastic, 4>, _) = common::solver(&case);
+    let v0 = 0.1;
+    let mut expected = vec![0.0; s.particles.len()];
+    for i in 0..s.particles.len() {
+        s.particles.velocity[i] = [v0, 0.0];
+        let nodes = s.shape.cell_nodes[s.particles.cell[i] as usize];
+        let on_fixed: f64 = (0..4)
+            .filter(|&a| s.grid.free[nodes[a] as usize][0] == 0.0)
+            .map(|a| s.shape.n[i][a])
+            .sum();
+        expected[s.particles.id[i] as usize] = v0 * (1.0 - on_fixed);
+    }
+    assert!(
+        expected.iter().any(|&v| v < 0.9 * v0),
+        "no particle by the wall"
+    );
+    let mut step = mpm::solver::explicit::Explicit::new(&s, 0.5, false, 0.0);
+    step.step(&mut s).unwrap();
+    for i in 0..s.particles.len() {
+        let (v, want) = (
+            s.particles.velocity[i],
+            expected[s.particles.id[i] as usize],
+        );
+        assert!(
+            (v[0] - want).abs() < 1e-14,
+            "particle {i}: {v:?} against {want}"
+        );
+        assert!((v[1] + 9.81 * step.dt).abs() < 1e-14, "particle {i}: {v:?}");
+    }
+}
+
 /// The case's time series without the wall-clock column.
 fn series(out: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(out.join("time_series.csv")).unwrap();

@@ -366,6 +366,7 @@ impl Explicit {
         &mut self,
         s: &mut Solver<M, NODES>,
     ) -> Result<(), SolveError> {
+        let dt = self.dt;
         let (alpha, c) = match self.damping {
             Damping::Local { alpha } => (alpha, 0.0),
             Damping::Adaptive { .. } => (0.0, self.adaptive_viscosity(s)),
@@ -404,7 +405,16 @@ impl Explicit {
                     } else {
                         0.0
                     };
-                    a[d] = if m > 0.0 { (f + damp) / m * free } else { 0.0 };
+                    // a fixed dof's velocity goes to zero, and the particles
+                    // feel that change (FLIP's increment is the grid's
+                    // velocity change with its boundary conditions)
+                    a[d] = if m <= 0.0 {
+                        0.0
+                    } else if free > 0.0 {
+                        (f + damp) / m
+                    } else {
+                        -v / (m * dt)
+                    };
                 }
                 if keep {
                     // SAFETY: each active node is in one chunk.
@@ -491,7 +501,6 @@ impl Explicit {
             let vnew = Shared::new(&mut self.velocity);
             let active = &s.grid.active;
             let (acc, gm) = (&self.acc, &s.grid.mass);
-            let free = &s.grid.free;
             for_chunks(active.len(), |r| {
                 for &n in &active[r] {
                     let n = n as usize;
@@ -503,7 +512,7 @@ impl Explicit {
                             let w = vnew.get(n);
                             for d in 0..2 {
                                 w[d] = if m > 0.0 {
-                                    mo[d] / m * free[n][d] + dt * acc[n][d]
+                                    mo[d] / m + dt * acc[n][d]
                                 } else {
                                     0.0
                                 };
