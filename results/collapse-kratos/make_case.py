@@ -39,9 +39,10 @@ def mdpa(path, nodes, els, kind, parts):
 bn, be = grid(0.0, 0.0, round(d0 / h), round(h0 / h))
 mdpa(f"{out}/collapse_Body.mdpa", bn, be, "MPMUpdatedLagrangian2D4N",
      [("Column", [n[0] for n in bn], [e[0] for e in be])])
-gn, ge = grid(0.0, 0.0, round(W / h), round(H / h))
-bottom = [k for k, x, y in gn if abs(y) < 1e-12]
-left = [k for k, x, y in gn if abs(x) < 1e-12 and y > 1e-12]
+pad = 2  # cells of grid beyond the floor and the wall: a point that strays past them stays found
+gn, ge = grid(-pad * h, -pad * h, round(W / h) + pad, round(H / h) + pad, first_node=len(bn) + 1, first_el=len(be) + 1)
+bottom = [k for k, x, y in gn if y < 1e-12]
+left = [k for k, x, y in gn if x < 1e-12 and y > 1e-12]
 mdpa(f"{out}/collapse_Grid.mdpa", gn, ge, "Element2D4N",
      [("Grid", [n[0] for n in gn], [e[0] for e in ge]), ("Bottom", bottom, []), ("Left", left, [])])
 mat = {"properties": [{"model_part_name": "Initial_MPM_Material.Column", "properties_id": 1, "Material": {
