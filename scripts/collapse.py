@@ -16,6 +16,7 @@ meshes/collapse.geo, the domain sized for its run-out.
                                                  # the rate in equal windows of the whole runs (throughput-windows.md)
     python3 scripts/collapse.py --heap 20 25 28 32   # heaps of these slopes (deg), 1 s each: below phi they stand
     python3 scripts/collapse.py --no-study --wall 0.5774   # a rough back wall (Coulomb, mu) in place of the smooth one
+    python3 scripts/collapse.py --no-study --no-slip --set gravity.initial_stress=none   # results/collapse-kratos/'s inputs
 
 Prints a table and writes results/collapse/{collapse.csv,collapse.md,
 runout.png,profiles.png}. Lube's fits of the run-out, (d - d0)/d0:
@@ -113,16 +114,23 @@ def heaps(slopes, h, jobs):
     print(common.write_table(os.path.join(OUT, "heaps.md"), rows, list(rows[0]), footer))
 
 
-def wall_case(mu):
+def variant_case(wall_mu=None, no_slip=False):
     """The collapse case with its back wall a held rigid body (meshes/
-    collapse-wall.geo's "wall") with Coulomb friction `mu`, written beside
-    the runs; returns its path."""
+    collapse-wall.geo's "wall") with Coulomb friction `wall_mu`, and/or its
+    floor no-slip (the "ground" nodes fixed, in place of the rough body),
+    written beside the runs; returns its path."""
     with open(CASE) as f:
         text = f.read()
-    text += ("\n# the back wall: held, with Coulomb friction (collapse.py --wall)\n"
-             "[[bodies]]\ngroup = \"wall\"\ntype = \"rigid\"\ndensity = 2650.0\n"
-             f"velocity = [0.0, 0.0]\ncontact = \"coulomb\"\nfriction = {mu!r}\n")
-    path = os.path.join(OUT, "collapse-wall.toml")
+    if no_slip:
+        start = text.index("[[bodies]]")
+        end = text.index("\n[", start)
+        text = (text[:start] + "# the floor: no-slip (collapse.py --no-slip)\n[[fixities]]\ngroup = \"ground\"\n"
+                "x = true\ny = true\n" + text[end:])
+    if wall_mu is not None:
+        text += ("\n# the back wall: held, with Coulomb friction (collapse.py --wall)\n"
+                 "[[bodies]]\ngroup = \"wall\"\ntype = \"rigid\"\ndensity = 2650.0\n"
+                 f"velocity = [0.0, 0.0]\ncontact = \"coulomb\"\nfriction = {wall_mu!r}\n")
+    path = os.path.join(OUT, "collapse-variant.toml")
     with open(path, "w") as f:
         f.write(text)
     return path
@@ -271,6 +279,8 @@ def main():
     ap.add_argument("--heap", type=float, nargs="+", metavar="DEG", help="heaps of these slopes instead: do they stand?")
     ap.add_argument("--wall", type=float, metavar="MU",
                     help="a rough back wall (a held rigid body, Coulomb friction MU) in place of the smooth one")
+    ap.add_argument("--no-slip", action="store_true",
+                    help="a no-slip floor (its nodes fixed) in place of the rough rigid body")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a case override for every run (as mpm run --set), e.g. materials.0.E=8.4e6")
     a = ap.parse_args()
@@ -314,7 +324,7 @@ def main():
         key = (x, h, d0)
         if key not in meshes:
             meshes[key] = mesh(x, h, d0, OUT, r, a.room, a.wall is not None)
-    case = CASE if a.wall is None else wall_case(a.wall)
+    case = CASE if a.wall is None and not a.no_slip else variant_case(a.wall, a.no_slip)
     results = [None] * len(specs)
 
     def one(k):

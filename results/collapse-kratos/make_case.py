@@ -1,7 +1,14 @@
-"""A plane column collapse for Kratos MPM (scratch): column d0 x h0 on a
-no-slip floor against a smooth wall, MC phi, psi = 0, explicit MUSL."""
+"""A plane column collapse for Kratos MPM: column d0 x h0 on a no-slip floor
+against a smooth wall, Mohr-Coulomb phi = 30, psi = 0, from zero stress;
+implicit Newmark (Kratos MPM's own granular-flow setting), or with
+--explicit its explicit MUSL, which loses its points (README.md).
+
+    python3 make_case.py A OUT [DT] [--explicit]     # DT 1e-3 s (implicit) or 5e-5 s (explicit)
+"""
 import json, math, sys, os
-a = float(sys.argv[1]); out = sys.argv[2]; dt = float(sys.argv[3]) if len(sys.argv) > 3 else 5e-5
+explicit = "--explicit" in sys.argv
+args = [x for x in sys.argv[1:] if x != "--explicit"]
+a = float(args[0]); out = os.path.abspath(args[1]); dt = float(args[2]) if len(args) > 2 else (5e-5 if explicit else 1e-3)
 h = 0.005; d0 = 0.1; h0 = a * d0
 W = d0 + round((2.5 * 1.9 * max(a, 1) ** (2/3) + 1.0) * d0 / h) * h
 H = h0 + 0.05
@@ -56,8 +63,12 @@ fix = lambda part, c: {"python_module": "assign_vector_variable_process", "krato
                    "constrained": c, "value": [0.0, 0.0, 0.0], "interval": [0.0, "End"]}}
 pp = {"problem_data": {"problem_name": "collapse", "parallel_type": "OpenMP", "echo_level": 0, "start_time": 0.0, "end_time": end},
   "solver_settings": {"solver_type": "Dynamic", "model_part_name": "MPM_Material", "domain_size": 2, "echo_level": 0,
-    "analysis_type": "linear", "time_integration_method": "explicit", "scheme_type": "forward_euler", "stress_update": "musl",
-    "compressible": True,
+    **({"analysis_type": "linear", "time_integration_method": "explicit", "scheme_type": "forward_euler",
+        "stress_update": "musl", "compressible": True} if explicit else
+       {"analysis_type": "non_linear", "time_integration_method": "implicit", "scheme_type": "newmark",
+        "convergence_criterion": "residual_criterion", "displacement_relative_tolerance": 1e-4,
+        "displacement_absolute_tolerance": 1e-9, "residual_relative_tolerance": 1e-4, "residual_absolute_tolerance": 1e-9,
+        "max_iteration": 20, "linear_solver_settings": {"solver_type": "LinearSolversApplication.sparse_lu", "scaling": False}}),
     "model_import_settings": {"input_type": "mdpa", "input_filename": f"{out}/collapse_Body"},
     "material_import_settings": {"materials_filename": f"{out}/ParticleMaterials.json"},
     "time_stepping": {"time_step": dt},
