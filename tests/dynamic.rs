@@ -149,21 +149,48 @@ fn the_active_grid_kept_up_through_a_fall_is_the_one_built_afresh() {
     }
 }
 
+/// Keeps the particles' velocities (by id) after the first time step.
+#[derive(Default)]
+struct FirstStep {
+    velocity: Vec<(u32, [f64; 2])>,
+    time: f64,
+}
+
+impl TimeObserver for FirstStep {
+    fn record(&mut self, view: &View, records: &[TimeRecord], _: bool) -> std::io::Result<()> {
+        if view.time_steps == 1 {
+            let p = view.particles;
+            self.velocity =
+                p.id.iter()
+                    .copied()
+                    .zip(p.velocity.iter().copied())
+                    .collect();
+            self.time = records.last().unwrap().time;
+        }
+        Ok(())
+    }
+}
+
 #[test]
 fn particles_feel_the_fixities_in_their_velocity_update() {
     // the unstressed column, falling and moving off its wall (the axis, x
-    // fixed) at v0: one step strains nothing before its velocity update,
-    // so every free node keeps v0 across and every fixed one stops, and
-    // FLIP's increment, the grid's change of velocity, leaves a particle
-    // v0 (1 - the sum of its weights on fixed nodes) across and -g dt
-    // down. Without the fixed nodes' change the particles by the wall
-    // kept v0 for ever.
-    let text = column_text(
-        1.0,
-        "",
-        "[[fixities]]\ngroup = \"axis\"\nx = true\n\n[solver]\nevs = false\ncourant = 0.5",
-    );
-    let case = Case::parse(Path::new("wall.toml"), &text, &[]).unwrap();
+    // fixed) at v0: its first time step strains nothing before its velocity
+    // update, so every free node keeps v0 across and every fixed one stops,
+    // and FLIP's increment, the grid's change of velocity, leaves a particle
+    // v0 (1 - the sum of its weights on fixed nodes) across and -g dt down.
+    // Without the fixed nodes' change the particles by the wall kept v0
+    // for ever.
+    let wall = "[[fixities]]\ngroup = \"axis\"\nx = true\n\n[solver]\nevs = false\ncourant = 0.5";
+    let parse =
+        |end: f64| Case::parse(Path::new("wall.toml"), &column_text(end, "", wall), &[]).unwrap();
+    let (s, _): (Solver<Elastic, 4>, _) = common::solver(&parse(1.0));
+    // rows a hair under the Courant step: the first row is one step
+    let dt = mpm::solver::explicit::Explicit::new(&s, 0.5, false, 0.0).dt;
+    let case = parse(10.0 * dt * (1.0 - 1e-9));
+    let settings = setup(&case, Path::new("wall.toml"))
+        .unwrap()
+        .dynamic
+        .expect("a dynamic case");
     let (mut s, _): (Solver<Elastic, 4>, _) = common::solver(&case);
     let v0 = 0.1;
     let mut expected = vec![0.0; s.particles.len()];
@@ -180,18 +207,23 @@ fn particles_feel_the_fixities_in_their_velocity_update() {
         expected.iter().any(|&v| v < 0.9 * v0),
         "no particle by the wall"
     );
-    let mut step = mpm::solver::explicit::Explicit::new(&s, 0.5, false, 0.0);
-    step.step(&mut s).unwrap();
-    for i in 0..s.particles.len() {
-        let (v, want) = (
-            s.particles.velocity[i],
-            expected[s.particles.id[i] as usize],
-        );
+    let mut first = FirstStep::default();
+    dynamic::run(&mut s, &settings, &mut first, None).unwrap();
+    assert_eq!(
+        first.velocity.len(),
+        expected.len(),
+        "no row after one step"
+    );
+    for &(id, v) in &first.velocity {
+        let want = expected[id as usize];
         assert!(
             (v[0] - want).abs() < 1e-14,
-            "particle {i}: {v:?} against {want}"
+            "particle {id}: {v:?} against {want}"
         );
-        assert!((v[1] + 9.81 * step.dt).abs() < 1e-14, "particle {i}: {v:?}");
+        assert!(
+            (v[1] + 9.81 * first.time).abs() < 1e-14,
+            "particle {id}: {v:?}"
+        );
     }
 }
 

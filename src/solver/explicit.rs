@@ -86,6 +86,12 @@ pub struct Explicit {
     /// The share of PIC in the particles' velocity update (0: FLIP): v_p
     /// = (1 - pic) (v_p + dt sum N a_i) + pic sum N (v_i + dt a_i).
     pub pic: f64,
+    /// Whether a fixed dof's stop reaches the particles' FLIP increment
+    /// (real-time runs: their velocity is the answer). Dynamic relaxation
+    /// leaves it out: there a velocity is only the iteration's, and with it
+    /// the 1-per-cell footing of the paper's Fig. 9 needed ten times the
+    /// time steps per load step.
+    pub flip_feels_fixities: bool,
     /// The grid's rebuild count these arrays were last cleared for.
     rebuilds: u64,
 }
@@ -178,6 +184,7 @@ impl Explicit {
             pending_settlement: 0.0,
             ramp_steps: 0,
             pic: 0.0,
+            flip_feels_fixities: false,
             rebuilds: s.grid.rebuilds,
         }
     }
@@ -366,7 +373,7 @@ impl Explicit {
         &mut self,
         s: &mut Solver<M, NODES>,
     ) -> Result<(), SolveError> {
-        let dt = self.dt;
+        let (dt, stop_fixed) = (self.dt, self.flip_feels_fixities);
         let (alpha, c) = match self.damping {
             Damping::Local { alpha } => (alpha, 0.0),
             Damping::Adaptive { .. } => (0.0, self.adaptive_viscosity(s)),
@@ -405,15 +412,17 @@ impl Explicit {
                     } else {
                         0.0
                     };
-                    // a fixed dof's velocity goes to zero, and the particles
-                    // feel that change (FLIP's increment is the grid's
-                    // velocity change with its boundary conditions)
+                    // a fixed dof's velocity goes to zero; in real time the
+                    // particles feel that change (FLIP's increment is then
+                    // the grid's velocity change with its fixities)
                     a[d] = if m <= 0.0 {
                         0.0
                     } else if free > 0.0 {
                         (f + damp) / m
-                    } else {
+                    } else if stop_fixed {
                         -v / (m * dt)
+                    } else {
+                        0.0
                     };
                 }
                 if keep {
@@ -501,6 +510,7 @@ impl Explicit {
             let vnew = Shared::new(&mut self.velocity);
             let active = &s.grid.active;
             let (acc, gm) = (&self.acc, &s.grid.mass);
+            let free = &s.grid.free;
             for_chunks(active.len(), |r| {
                 for &n in &active[r] {
                     let n = n as usize;
@@ -512,7 +522,7 @@ impl Explicit {
                             let w = vnew.get(n);
                             for d in 0..2 {
                                 w[d] = if m > 0.0 {
-                                    mo[d] / m + dt * acc[n][d]
+                                    (mo[d] / m + dt * acc[n][d]) * free[n][d]
                                 } else {
                                     0.0
                                 };
