@@ -592,8 +592,6 @@ mod tests {
         vec![(c * r0 - b * r1) / det, (a * r1 - b * r0) / det]
     }
 
-    /// At phi = psi = 0 the model is Tresca: the same stresses and the
-    /// same tangents to rounding, over trials of every regime.
     #[test]
     fn in_steady_simple_shear_psi_0_sand_flows_at_sin_phi() {
         // Davis: a non-associated soil with psi = 0 shears on its velocity
@@ -633,6 +631,8 @@ mod tests {
         }
     }
 
+    /// At phi = psi = 0 the model is Tresca: the same stresses and the
+    /// same tangents to rounding, over trials of every regime.
     #[test]
     fn at_zero_friction_it_is_tresca() {
         let mc = MohrCoulombSpec {
