@@ -4,14 +4,18 @@ implicit Newmark (Kratos MPM's own granular-flow setting), or with
 --explicit its explicit MUSL, which loses its points (README.md).
 
     python3 make_case.py A OUT [DT] [--explicit] [--floor MU [--penalty K]] [--phi DEG] [--width W]
+                         [--E PA] [--nu NU] [--rho KG_M3] [--rough-wall]
         # DT 1e-3 s (implicit) or 5e-5 s (explicit); --floor: a slip floor with
         # Coulomb friction MU (Kratos' penalty on the tangential slip, K) in
         # place of the no-slip one; --phi: the friction angle (30); --width:
-        # the grid's length past the column, in d0 (sized for Lube's run-out)
+        # the grid's length past the column, in d0 (sized for Lube's run-out);
+        # --E, --nu, --rho: the elastic constants and density (0.84 MPa, 0.3,
+        # 2650); --rough-wall: the wall's nodes held both ways (no-slip)
 """
 import json, math, sys, os
 explicit = "--explicit" in sys.argv
-args = [x for x in sys.argv[1:] if x != "--explicit"]
+rough_wall = "--rough-wall" in sys.argv
+args = [x for x in sys.argv[1:] if x not in ("--explicit", "--rough-wall")]
 def option(name, default):
     if name not in args:
         return default
@@ -19,11 +23,11 @@ def option(name, default):
     return value
 floor_mu, penalty = option("--floor", None), option("--penalty", 1e9)
 phi, width = option("--phi", 30.0), option("--width", None)
+E, nu, rho, psi = option("--E", 0.84e6), option("--nu", 0.3), option("--rho", 2650.0), 0.0
 a = float(args[0]); out = os.path.abspath(args[1]); dt = float(args[2]) if len(args) > 2 else (5e-5 if explicit else 1e-3)
 h = 0.005; d0 = 0.1; h0 = a * d0
 W = d0 + round(((2.5 * 1.9 * max(a, 1) ** (2/3) + 1.0) if width is None else width) * d0 / h) * h
 H = h0 + 0.05
-E, nu, rho, psi = 0.84e6, 0.3, 2650.0, 0.0
 end = max(1.0, 8.0 * math.sqrt(h0 / 9.81))
 os.makedirs(out, exist_ok=True)
 def grid(x0, y0, nx, ny, first_node=1, first_el=1):
@@ -103,7 +107,7 @@ pp = {"problem_data": {"problem_name": "collapse", "parallel_type": "OpenMP", "e
     **({} if floor_mu is None else {"auxiliary_variables_list": ["NORMAL"]}),
     "grid_model_import_settings": {"input_type": "mdpa", "input_filename": f"{out}/collapse_Grid"},
     "pressure_dofs": False},
-  "processes": {"constraints_process_list": [fix("Bottom", [True, True, True]), fix("Left", [True, False, True])] + ([] if floor_mu is None else [
+  "processes": {"constraints_process_list": [fix("Bottom", [True, True, True]), fix("Left", [True, rough_wall, True])] + ([] if floor_mu is None else [
       {"python_module": "apply_mpm_slip_boundary_process", "kratos_module": "KratosMultiphysics.MPMApplication",
        "process_name": "ApplyMPMSlipBoundaryProcess",
        "Parameters": {"model_part_name": "Background_Grid.Floor", "friction_coefficient": floor_mu,

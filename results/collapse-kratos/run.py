@@ -4,7 +4,8 @@ side sqrt(volume); the front is the reach with no gap wider than a point,
 the reach that of 99.5% of the mass, the height the top of the points
 within a point's width of the wall. Prints a row every `every` steps and
 stops, as ours does, when the kinetic energy has fallen below 1% of its
-peak after the peak.
+peak after the peak, and writes the points at rest to
+CASE_DIR/points-at-rest.csv (x, y, volume, mass).
 
     KRATOS_PYTHON run.py CASE_DIR [every]
 """
@@ -70,6 +71,10 @@ class Run(MpmAnalysis):
         self.peak = max(self.peak, ek)
         if self.peak > 0 and ek < 0.01 * self.peak and t > 0.05:
             print(f"END t={t:.4f} front={front:.5f} reach={reach:.5f} height={height:.5f}", flush=True)
+            with open(f"{out}/points-at-rest.csv", "w") as f:  # the deposit, to read as ours is read
+                f.write("x,y,volume,mass\n")
+                for x, y, _, _, vol, m in pts:
+                    f.write(f"{x!r},{y!r},{vol!r},{m!r}\n")
             self.time = self.end_time
 
 
