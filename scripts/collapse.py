@@ -225,6 +225,18 @@ def grid_share_of_kinetic_energy(out):
     return ke(g.point_data["mass"], g.point_data["velocity"]) / particles if particles > 0 else None
 
 
+def deposit_packing(out, d0):
+    """In a run's last frame, bins of d0 / 10: (the share of the mass the
+    material fills where the particles crowd over 1.2 times their volume,
+    the height the particles' volume by the wall would fill)."""
+    from collapse_packing import packing
+    files = sorted(glob.glob(os.path.join(out, "particles_*.vtu")))
+    if not files:
+        return None
+    over12, _, _, _, _, _, height = packing(files[-1], d0 / 10)
+    return over12, height
+
+
 def _pvd_times(out):
     import re
     text = open(os.path.join(out, "particles.pvd")).read()
@@ -239,6 +251,7 @@ def row_of(r, a, h, ppc, extra="", d0=D0, ref=LUBE):
     share = grid_share_of_kinetic_energy(r["out"]) if r.get("out") and not r.get("failure") else None
     height = r.get("height_m")
     h0 = a * d0
+    packed = deposit_packing(r["out"], d0) if r.get("out") and not r.get("failure") else None
     return {
         "name": r["name"],
         "a": f"{a:g}",
@@ -258,6 +271,10 @@ def row_of(r, a, h, ppc, extra="", d0=D0, ref=LUBE):
         # the deposit's highest point: where a one-particle slot at the wall sinks, still the heap's top
         "top_over_h0": f"{r['top_m'] / h0:.4f}" if r.get("top_m") is not None else "",
         "top_against_fit": f"{r['top_m'] / h0 / height_fit - 1:+.4f}" if r.get("top_m") is not None else "",
+        # the particles' packing at rest (scripts/collapse_packing.py): the share of the mass
+        # crowded over 1.2 times, and the height the volume by the wall would fill
+        "crowded_share": f"{packed[0]:.3f}" if packed else "",
+        "wall_volume_over_h0": f"{packed[1] / h0:.4f}" if packed else "",
         "time_s": f"{r['time_s']:.3f}" if r.get("time_s") is not None else "",
         "grid_ke_share": f"{share:.4f}" if share is not None else "",
         "time_steps": r.get("time_steps", ""),
@@ -271,7 +288,7 @@ def row_of(r, a, h, ppc, extra="", d0=D0, ref=LUBE):
 
 
 FIELDS = ["name", "a", "h_m", "per_cell", "variant", "particles", "run_out_ratio", "fit", "against_fit",
-          "reach_ratio", "reach_against_fit", "farthest_ratio", "height_over_h0", "height_fit", "height_against_fit", "top_over_h0", "top_against_fit", "time_s", "grid_ke_share", "time_steps", "wall_s", "particle_steps_per_s",
+          "reach_ratio", "reach_against_fit", "farthest_ratio", "height_over_h0", "height_fit", "height_against_fit", "top_over_h0", "top_against_fit", "crowded_share", "wall_volume_over_h0", "time_s", "grid_ke_share", "time_steps", "wall_s", "particle_steps_per_s",
           "first_100_steps_per_s", "relocate_share", "stop", "status"]
 
 
@@ -446,7 +463,7 @@ def main():
     common.write_csv(os.path.join(OUT, f"{stem}.csv"), rows, FIELDS)
     cols = ["name", "a", "h_m", "per_cell", "variant", "particles", "run_out_ratio", "fit", "against_fit",
             "reach_ratio", "reach_against_fit", "farthest_ratio", "height_over_h0", "height_fit", "height_against_fit",
-            "top_over_h0", "top_against_fit", "time_s", "grid_ke_share", "wall_s", "particle_steps_per_s", "first_100_steps_per_s", "relocate_share", "status"]
+            "top_over_h0", "top_against_fit", "crowded_share", "wall_volume_over_h0", "time_s", "grid_ke_share", "wall_s", "particle_steps_per_s", "first_100_steps_per_s", "relocate_share", "status"]
     text = common.write_table(os.path.join(OUT, f"{stem}.md"), rows, cols,
                               f"{len(specs)} runs, {a.jobs} at a time, 1 thread each: {wall:.0f} s")
     print(text)
