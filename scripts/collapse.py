@@ -233,7 +233,10 @@ def deposit_packing(out, d0):
     files = sorted(glob.glob(os.path.join(out, "particles_*.vtu")))
     if not files:
         return None
-    over12, _, _, _, _, _, height = packing(files[-1], d0 / 10)
+    try:
+        over12, _, _, _, _, _, height = packing(files[-1], d0 / 10)
+    except ValueError:  # no bin filled all round: nothing to read
+        return None
     return over12, height
 
 

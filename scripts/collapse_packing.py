@@ -56,7 +56,7 @@ def packing(path, size):
     f, inside = fill[i + 1, j + 1], full[i + 1, j + 1]
     interior = w[inside].sum()
     if interior == 0.0:
-        raise SystemExit(f"{path}: no bin of {size} m is filled all round; try a smaller --bin")
+        raise ValueError(f"{path}: no bin of {size} m is filled all round; try a smaller --bin")
     share = lambda k: w[inside & k].sum() / interior
     top = np.full(i.max() + 1, -np.inf)
     np.maximum.at(top, i, y + 0.5 * np.sqrt(v))
@@ -82,7 +82,10 @@ def main():
         if not frames:
             raise SystemExit(f"{run}: no particles_*.vtu frames")
         for label, path in (("first", frames[0]), ("last", frames[-1])):
-            over12, over15, under08, median, area, top, height = packing(path, a.bin)
+            try:
+                over12, over15, under08, median, area, top, height = packing(path, a.bin)
+            except ValueError as e:
+                raise SystemExit(str(e))
             print(f"| {run} | {label} | {over12:.1%} | {over15:.1%} | {under08:.1%} | {median:.3f} | {area:.3f} "
                   f"| {top:.4f} | {height:.4f} |")
 
