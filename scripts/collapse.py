@@ -234,7 +234,7 @@ def deposit_packing(out, d0):
     if not files:
         return None
     try:
-        over12, _, _, _, _, _, height = packing(files[-1], d0 / 10)
+        over12, _, _, _, _, _, height, _, _ = packing(files[-1], d0 / 10)
     except ValueError:  # no bin filled all round: nothing to read
         return None
     return over12, height

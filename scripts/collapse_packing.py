@@ -16,7 +16,11 @@ folder's first and last frame:
 - the area under the deposit's top (the highest particle edge in each
   bin's column) against the particles' volume;
 - by the wall (the first bin's column, x from the least particle edge):
-  the top the particles reach, and the height their volume would fill.
+  the top the particles reach, and the height their volume would fill;
+- the volumetric strain the stress update summed (the particles'
+  `strain`, e_xx + e_yy), median over the particles in bins filled over
+  1.5, against the packing's, -ln(fill), there: where the two part, the
+  stress saw another deformation than the material had.
 
     python3 scripts/collapse_packing.py results/collapse/a1 results/collapse/a4 ...
     python3 scripts/collapse_packing.py --bin 0.02 RUN_DIR ...
@@ -41,7 +45,8 @@ import numpy as np  # noqa: E402
 def packing(path, size):
     """(share of the interior mass over 1.2, over 1.5, under 0.8, median
     fill, area under the top over the volume, the top by the wall, the
-    height of the volume by the wall) of the frame at `path`."""
+    height of the volume by the wall, the summed volumetric strain and
+    the packing's -ln(fill) over 1.5, medians) of the frame at `path`."""
     m = meshio.read(path)
     x, y = m.points[:, 0], m.points[:, 1]
     v, w = m.point_data["volume"].ravel(), m.point_data["mass"].ravel()
@@ -65,8 +70,16 @@ def packing(path, size):
     edge = (x - 0.5 * np.sqrt(v)).min()
     wall = x < edge + size
     wall_top = (y + 0.5 * np.sqrt(v))[wall].max() - base
+    crowded = inside & (f > 1.5)
+    strain = m.point_data["strain"]
+    summed = np.median(strain[crowded, 0] + strain[crowded, 1]) if crowded.any() else float("nan")
+    packed = -np.median(np.log(f[crowded])) if crowded.any() else float("nan")  # the packing's volumetric strain
     return (share(f > 1.2), share(f > 1.5), share(f < 0.8), np.median(f[inside]), under / v.sum(),
-            wall_top, v[wall].sum() / size)
+            wall_top, v[wall].sum() / size, summed, packed)
+
+
+def signed(x):
+    return "" if np.isnan(x) else f"{x:+.3f}"
 
 
 def main():
@@ -75,19 +88,20 @@ def main():
     ap.add_argument("--bin", type=float, default=0.01, help="the bins' side, m [0.01]")
     a = ap.parse_args()
     print("| run | frame | mass in bins over 1.2 | over 1.5 | under 0.8 | median fill "
-          "| area under the top / volume | by the wall: top, m | its volume's height, m |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          "| area under the top / volume | by the wall: top, m | its volume's height, m "
+          "| over 1.5: summed volumetric strain | the packing's, -ln(fill) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for run in a.runs:
         frames = sorted(glob.glob(os.path.join(run, "particles_*.vtu")))
         if not frames:
             raise SystemExit(f"{run}: no particles_*.vtu frames")
         for label, path in (("first", frames[0]), ("last", frames[-1])):
             try:
-                over12, over15, under08, median, area, top, height = packing(path, a.bin)
+                over12, over15, under08, median, area, top, height, summed, packed = packing(path, a.bin)
             except ValueError as e:
                 raise SystemExit(str(e))
             print(f"| {run} | {label} | {over12:.1%} | {over15:.1%} | {under08:.1%} | {median:.3f} | {area:.3f} "
-                  f"| {top:.4f} | {height:.4f} |")
+                  f"| {top:.4f} | {height:.4f} | {signed(summed)} | {signed(packed)} |")
 
 
 if __name__ == "__main__":
