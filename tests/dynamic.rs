@@ -682,3 +682,33 @@ fn a_heap_stands_below_the_friction_angle_and_runs_above_it() {
     assert!(sinks(&above) > 0.03, "{above:?}");
     assert!(moving(&above) > 2e-4, "{above:?}");
 }
+
+/// A collapse says how much of its deposit is crowded (`solver::packing`):
+/// at one particle per cell the a = 2 column's particles pack well over
+/// their volumes and the run's lines say so; at four per cell they do not.
+#[test]
+fn a_collapse_says_when_its_deposit_is_crowded() {
+    let read = |ppc: usize| {
+        let out = common::out_dir(&format!("collapse-crowded-{ppc}"));
+        let o = mpm(&[format!("particles.per_cell={ppc}")], &out, false);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        let share = s["crowded_mass_share"].as_f64().expect("the crowded share");
+        (
+            share,
+            String::from_utf8_lossy(&o.stdout).contains("packing: "),
+        )
+    };
+    let (one, told) = read(1);
+    assert!(
+        one > 0.3 && told,
+        "one per cell: crowded share {one}, told {told}"
+    );
+    let (four, told) = read(4);
+    assert!(
+        four < 0.05 && !told,
+        "four per cell: crowded share {four}, told {told}"
+    );
+}

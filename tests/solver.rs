@@ -373,3 +373,52 @@ fn the_reference_step_gets_its_extra_time_steps() {
     );
     assert!(steps[1..].iter().all(|&n| n <= 800), "{steps:?}");
 }
+
+/// The packing's fill (`solver::packing`) is 1 wherever a seeding's
+/// particles tile the mesh, and (3/2)^2 inside a cloud of them drawn
+/// together to 2/3 of their spacing, their volumes kept: a lattice whose
+/// spacing divides the cells sums the nodes' hat functions exactly, so
+/// both are exact; the crowded share is the cloud's.
+#[test]
+fn the_packing_reads_particles_drawn_closer_than_their_volumes() {
+    use mpm::solver::{locate, packing};
+    let sets = [
+        "mesh.block.width=6.0",
+        "mesh.block.height=6.0",
+        "mesh.block.h=0.5",
+    ]
+    .map(String::from);
+    let case = Case::parse(Path::new("column.toml"), COLUMN, &sets).unwrap();
+    let (mut s, _): (Solver<Elastic, 4>, _) = common::solver(&case);
+    for (i, f) in packing::fill(&s).into_iter().enumerate() {
+        assert!((f - 1.0).abs() < 1e-12, "as seeded, particle {i}: fill {f}");
+    }
+    assert_eq!(packing::crowded_share(&s), 0.0);
+    // every particle drawn to the block's centre by 2/3: spacing h/3
+    let c = 3.0;
+    for i in 0..s.particles.len() {
+        let x = s.particles.x[i].map(|v| c + (v - c) * 2.0 / 3.0);
+        let (cell, xi) = locate::find_cell(&s.mesh, s.particles.cell[i], x).expect("in the block");
+        s.particles.x[i] = x;
+        s.particles.cell[i] = cell;
+        s.particles.xi[i] = xi;
+        s.refresh_shape(i);
+    }
+    let fill = packing::fill(&s);
+    let mut inside = 0;
+    for (i, f) in fill.iter().enumerate() {
+        // the cloud fills [1, 5]^2; a particle within 1.5 of the centre
+        // reads only nodes whose hats lie in it
+        if s.particles.x[i].iter().all(|&v| (v - c).abs() < 1.5) {
+            assert!(
+                (f - 2.25).abs() < 1e-9,
+                "in the cloud, particle {i}: fill {f}"
+            );
+            inside += 1;
+        }
+    }
+    assert_eq!(inside, 18 * 18, "the particles within 1.5 of the centre");
+    let share = packing::crowded_share(&s);
+    // all but the cloud's edge, where the hats reach out of it
+    assert!(share > 0.5 && share < 1.0, "crowded share {share}");
+}

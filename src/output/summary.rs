@@ -286,6 +286,10 @@ pub struct DynamicSummary {
     pub reach_ratio: f64,
     pub height_m: f64,
     pub top_m: f64,
+    /// At the end, the share of the mass whose particles are packed over
+    /// 1.2 times as close as their volumes say (`solver::packing`): the
+    /// heights read over it run low.
+    pub crowded_mass_share: f64,
     /// (front - initial front) / (initial front - axis): Lube's
     /// (d - d0) / d0.
     pub run_out_ratio: f64,
@@ -310,6 +314,10 @@ pub struct DynamicSummary {
     pub bodies: Vec<crate::output::folder::BodyState>,
 }
 
+/// A dynamic run's lines say how much of the mass is crowded once it
+/// passes this share.
+pub const CROWDED_SHARE_TOLD: f64 = 0.05;
+
 impl DynamicSummary {
     /// The lines `mpm run` ends a dynamic run with.
     pub fn text(&self) -> String {
@@ -327,6 +335,12 @@ impl DynamicSummary {
             "height at the axis: {:.4} m ({:.4} m at the start), the highest point {:.4} m\n",
             self.height_m, self.initial_height_m, self.top_m
         ));
+        if self.crowded_mass_share > CROWDED_SHARE_TOLD {
+            s.push_str(&format!(
+                "packing: {:.0}% of the mass is packed over 1.2 times as close as its particles' volumes say; heights read over it run low (docs/dynamic.md)\n",
+                100.0 * self.crowded_mass_share
+            ));
+        }
         s.push_str(&format!(
             "kinetic energy: peak {:.4e} J/m at t = {:.4} s, {:.4e} J/m at the end; potential energy lost {:.4e} J/m\n",
             self.peak_kinetic_energy_j_per_m,

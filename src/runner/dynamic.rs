@@ -193,6 +193,7 @@ impl Run<'_> {
             reach_ratio: (last.reach - first.front) / d0,
             height_m: last.height,
             top_m: last.top,
+            crowded_mass_share: crate::solver::packing::crowded_share(s),
             run_out_ratio: (last.front - first.front) / d0,
             peak_kinetic_energy_j_per_m: peak.kinetic_energy,
             peak_time_s: peak.time,

@@ -34,6 +34,7 @@ pub mod loading;
 pub mod locate;
 pub mod mean_dilatation;
 pub mod moving_mesh;
+pub mod packing;
 pub mod par;
 pub mod problem;
 pub mod reorder;
