@@ -228,7 +228,8 @@ def grid_share_of_kinetic_energy(out):
 def deposit_packing(out, d0):
     """In a run's last frame, bins of d0 / 10: (the share of the mass the
     material fills where the particles crowd over 1.2 times their volume,
-    the height the particles' volume by the wall would fill)."""
+    the height the particles' volume by the wall would fill). The table
+    takes the second; the summary has its own crowded share."""
     from collapse_packing import packing
     files = sorted(glob.glob(os.path.join(out, "particles_*.vtu")))
     if not files:
@@ -274,9 +275,10 @@ def row_of(r, a, h, ppc, extra="", d0=D0, ref=LUBE):
         # the deposit's highest point: where a one-particle slot at the wall sinks, still the heap's top
         "top_over_h0": f"{r['top_m'] / h0:.4f}" if r.get("top_m") is not None else "",
         "top_against_fit": f"{r['top_m'] / h0 / height_fit - 1:+.4f}" if r.get("top_m") is not None else "",
-        # the particles' packing at rest (scripts/collapse_packing.py): the share of the mass
-        # crowded over 1.2 times, and the height the volume by the wall would fill
-        "crowded_share": f"{packed[0]:.3f}" if packed else "",
+        # the particles' packing at rest: the summary's share of the mass crowded over 1.2
+        # times (src/solver/packing.rs), and the height the volume by the wall would fill
+        # (scripts/collapse_packing.py)
+        "crowded_share": f"{r['crowded_mass_share']:.3f}" if r.get("crowded_mass_share") is not None else "",
         "wall_volume_over_h0": f"{packed[1] / h0:.4f}" if packed else "",
         "time_s": f"{r['time_s']:.3f}" if r.get("time_s") is not None else "",
         "grid_ke_share": f"{share:.4f}" if share is not None else "",
