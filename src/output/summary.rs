@@ -337,8 +337,9 @@ impl DynamicSummary {
         ));
         if self.crowded_mass_share > CROWDED_SHARE_TOLD {
             s.push_str(&format!(
-                "packing: {:.0}% of the mass is packed over 1.2 times as close as its particles' volumes say; heights read over it run low (docs/dynamic.md)\n",
-                100.0 * self.crowded_mass_share
+                "packing: {:.0}% of the mass is packed over {} times as close as its particles' volumes say; heights read over it run low (docs/dynamic.md)\n",
+                100.0 * self.crowded_mass_share,
+                crate::solver::packing::CROWDED
             ));
         }
         s.push_str(&format!(
